@@ -1,0 +1,14 @@
+# Every dependency comes from Debian 12's packages (scripts/debian-packages.txt); see
+# ../shared/FINDINGS.md for the package and target names.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp 0.7 REQUIRED)
+if(NOT TARGET yaml-cpp::yaml-cpp)
+  add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)  # the namespaced name exists only from 0.8
+endif()
+find_package(nlohmann_json 3.10 REQUIRED)
+if(CELLSAT_BUILD_APPS)
+  find_package(CLI11 2.1 REQUIRED)
+endif()
+if(CELLSAT_BUILD_TESTS)
+  find_package(GTest 1.12 REQUIRED CONFIG)
+endif()

@@ -1,0 +1,17 @@
+# Warnings and sanitizers, applied per target (never globally) through cellsat_options().
+add_library(cellsat_options INTERFACE)
+if(CELLSAT_WARNINGS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(cellsat_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+endif()
+if(CELLSAT_SANITIZE)
+  string(REPLACE "," ";" _cellsat_sanitizers "${CELLSAT_SANITIZE}")
+  foreach(_s IN LISTS _cellsat_sanitizers)
+    target_compile_options(cellsat_options INTERFACE -fsanitize=${_s})
+    target_link_options(cellsat_options INTERFACE -fsanitize=${_s})
+  endforeach()
+  target_compile_options(cellsat_options INTERFACE -fno-omit-frame-pointer -fno-sanitize-recover=all)
+endif()
+
+function(cellsat_options target)
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:cellsat_options>)
+endfunction()

@@ -1,0 +1,32 @@
+# The core: lattice, catalog, configuration, problem, arm, plan, verify. It computes;
+# it reads no files and prints nothing.
+add_library(cellsat STATIC
+  lattice/lattice.cpp
+  catalog/catalog.cpp
+  configuration/configuration.cpp
+  problem/problem.cpp
+  arm/arm.cpp
+  plan/plan.cpp
+  verify/verify.cpp
+)
+add_library(cellsat::cellsat ALIAS cellsat)
+target_include_directories(cellsat PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cellsat PUBLIC Eigen3::Eigen)
+target_compile_features(cellsat PUBLIC cxx_std_17)
+cellsat_options(cellsat)
+
+# The edge: reading and writing files (YAML inputs, JSON plans) with FILE:LINE:COL errors.
+add_library(cellsat_io STATIC
+  io/diagnostic.cpp
+  io/yaml_reader.cpp
+  io/catalog_io.cpp
+  io/configuration_io.cpp
+  io/problem_io.cpp
+  io/plan_io.cpp
+)
+add_library(cellsat::io ALIAS cellsat_io)
+set_target_properties(cellsat_io PROPERTIES EXPORT_NAME io)
+target_link_libraries(cellsat_io PUBLIC cellsat PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+cellsat_options(cellsat_io)

@@ -1,0 +1,1 @@
+#include "cellsat/verify.hpp"

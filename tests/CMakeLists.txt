@@ -1,0 +1,26 @@
+# One GoogleTest executable per tests/test_*.cpp; each case is its own ctest entry.
+include(GoogleTest)
+
+# Shared test helpers (hand-made plans, temporary files).
+file(GLOB CELLSAT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(cellsat_test_support STATIC ${CELLSAT_TEST_SUPPORT} support/empty.cpp)
+target_include_directories(cellsat_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cellsat_test_support PUBLIC cellsat::io GTest::gtest)
+target_compile_definitions(cellsat_test_support PUBLIC
+  CELLSAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CELLSAT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  CELLSAT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+cellsat_options(cellsat_test_support)
+
+file(GLOB CELLSAT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src IN LISTS CELLSAT_TESTS)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE cellsat_test_support GTest::gtest_main)
+  cellsat_options(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  if(CELLSAT_BUILD_APPS)
+    add_dependencies(${name} cellsat_plan)  # CLI tests run the real executable
+  endif()
+endforeach()
