@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Shared test helpers (hand-made plans, temporary files).
 file(GLOB CELLSAT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
-add_library(cellsat_test_support STATIC ${CELLSAT_TEST_SUPPORT} support/empty.cpp)
+add_library(cellsat_test_support STATIC ${CELLSAT_TEST_SUPPORT})
 target_include_directories(cellsat_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cellsat_test_support PUBLIC cellsat::io GTest::gtest)
 target_compile_definitions(cellsat_test_support PUBLIC
@@ -16,7 +16,7 @@ file(GLOB CELLSAT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp
 foreach(src IN LISTS CELLSAT_TESTS)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cellsat_test_support GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE cellsat_test_support)
   cellsat_options(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
