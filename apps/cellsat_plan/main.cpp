@@ -1,1 +1,157 @@
-int main() { return 0; }
+// cellsat_plan: the command-line face of cellsat. Subcommands:
+//   check FILE            validate a catalog, configuration or problem and summarise it
+//   verify PROBLEM PLAN   replay a plan and check every invariant of DESIGN §5
+// Exit status: 0 ok, 1 no plan or invalid plan, 2 bad input (DESIGN, README).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "cellsat/io.hpp"
+#include "cellsat/verify.hpp"
+
+namespace {
+
+constexpr int kOk = 0;
+constexpr int kInvalid = 1;
+constexpr int kBadInput = 2;
+
+using namespace cellsat;
+
+int bad_input(const io::Diagnostic& d) {
+  std::cerr << d.to_string() << "\n";
+  return kBadInput;
+}
+
+std::string cells_by_type(const Configuration& c) {
+  std::map<std::string, int> count;
+  for (const Cell& cell : c.cells()) ++count[c.catalog().type(cell.type).name];
+  std::string out;
+  for (const auto& [name, n] : count) out += (out.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  return out;
+}
+
+void summarise(std::ostream& out, const char* label, const Configuration& c) {
+  const Vec3i lo = c.lower(), hi = c.upper();
+  const Vec3i size = hi - lo + Vec3i{1, 1, 1};
+  out << label << c.size() << " cells (" << cells_by_type(c) << ")\n";
+  out << "    bounding box " << to_string(lo) << " .. " << to_string(hi) << " (" << size.x << " x "
+      << size.y << " x " << size.z << ")\n";
+  out << "    surface cells " << c.surface_cells().size() << ", articulation points "
+      << c.articulation_points().size() << "\n";
+  if (c.arm) out << "    arm docked at " << to_string((*c.arm)[0]) << " and " << to_string((*c.arm)[1]) << "\n";
+}
+
+std::string catalog_name(const Catalog& c) {
+  return (c.origin == "default" ? std::string("default") : c.origin) + " (" + std::to_string(c.size()) +
+         " types)";
+}
+
+std::string faces(std::uint8_t set) {
+  std::string out;
+  for (Dir d : kDirs)
+    if (set & bit(d)) out += (out.empty() ? "" : " ") + std::string(to_string(d));
+  return out.empty() ? "none" : out;
+}
+
+int check(const std::string& path) {
+  const auto kind = io::detect_kind(path);
+  if (!kind) return bad_input(kind.error);
+  std::ostringstream out;
+  switch (*kind) {
+    case io::FileKind::catalog: {
+      const auto cat = io::load_catalog(path);
+      if (!cat) return bad_input(cat.error);
+      out << path << ": catalog, valid, " << (*cat)->size() << " types\n";
+      for (const CellType& t : (*cat)->types()) {
+        out << "  " << t.name << ": " << to_string(t.cell_class) << ", functional faces " << faces(t.functional)
+            << ", symmetry group of " << t.symmetry_order();
+        if (!t.mesh.empty()) out << ", mesh " << t.mesh;
+        out << "\n";
+      }
+      break;
+    }
+    case io::FileKind::configuration: {
+      const auto c = io::load_configuration(path);
+      if (!c) return bad_input(c.error);
+      out << path << ": configuration, valid\n";
+      out << "  catalog " << catalog_name(c->catalog()) << "\n";
+      summarise(out, "  ", *c);
+      break;
+    }
+    case io::FileKind::problem: {
+      const auto p = io::load_problem(path);
+      if (!p) return bad_input(p.error);
+      out << path << ": problem '" << p->name << "', valid\n";
+      out << "  catalog " << catalog_name(p->initial.catalog()) << "\n";
+      summarise(out, "  initial:  ", p->initial);
+      summarise(out, "  expected: ", p->expected);
+      const LowerBound lb = lower_bound_carries(*p);
+      out << "  placement: " << to_string(p->placement) << "\n";
+      out << "  lower_bound_carries: " << lb.carries << " (placement rotation " << to_string(lb.placement.rotation)
+          << ", translation " << to_string(lb.placement.translation) << ")\n";
+      break;
+    }
+    case io::FileKind::plan: {
+      const auto plan = io::load_plan(path);
+      if (!plan) return bad_input(plan.error);
+      out << path << ": plan by planner '" << plan->planner << "', " << plan->steps.size()
+          << " steps (its shape is valid; check it against its problem with `cellsat_plan verify`)\n";
+      break;
+    }
+  }
+  std::cout << out.str();
+  return kOk;
+}
+
+int verify_command(const std::string& problem_path, const std::string& plan_path) {
+  const auto problem = io::load_problem(problem_path);
+  if (!problem) return bad_input(problem.error);
+  const auto plan = io::load_plan(plan_path);
+  if (!plan) return bad_input(plan.error);
+  const VerifyReport report = verify(*problem, *plan);
+  if (!report) {
+    const Violation& v = *report.violation;
+    std::cerr << plan_path << ": invalid plan: ";
+    if (v.step >= 0) std::cerr << "step " << v.step << ": ";
+    std::cerr << to_string(v.invariant) << ": " << v.message << "\n";
+    return kInvalid;
+  }
+  const PlanStats& s = plan->stats;
+  std::cout << plan_path << ": valid plan for '" << problem->name << "': " << plan->steps.size() << " motions ("
+            << s.carries << " carries, " << s.crawls << " crawls, " << s.group_carries << " group carries), "
+            << s.cells_moved << " cells moved, lower bound " << s.lower_bound_carries << " carries, duration "
+            << s.duration_s << " s\n";
+  return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cellsat_plan: plans and checks the self-reconfiguration of cellular satellites"};
+  app.require_subcommand(1);
+  std::string file, problem_path, plan_path;
+  CLI::App* check_cmd = app.add_subcommand("check", "Validate a catalog, configuration, problem or plan file and summarise it");
+  check_cmd->add_option("FILE", file, "The file to check")->required();
+  CLI::App* verify_cmd = app.add_subcommand("verify", "Replay a plan and check every invariant (exit 1 if invalid)");
+  verify_cmd->add_option("PROBLEM", problem_path, "The problem file")->required();
+  verify_cmd->add_option("PLAN", plan_path, "The plan file (JSON)")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kOk : kBadInput;
+  }
+  try {
+    if (*check_cmd) return check(file);
+    if (*verify_cmd) return verify_command(problem_path, plan_path);
+  } catch (const std::exception& e) {
+    // The library does not throw; this is the last guard against a crash.
+    std::cerr << "cellsat_plan: internal error: " << e.what() << "\n";
+    return kInvalid;
+  }
+  return kBadInput;
+}
