@@ -1,1 +1,226 @@
-// Filled in by the io work.
+// Configuration files (DESIGN §3): format, version, catalog, cells, arm.
+#include "yaml_reader.hpp"
+
+namespace cellsat::io {
+
+namespace detail {
+
+namespace {
+
+std::string line_of(const YAML::Mark& m) { return std::to_string(m.line + 1); }
+
+// "'c01'", or "the thruster at [1, 0, 0]" for a cell without an id.
+std::string name_of(const Configuration& c, CellIndex i) {
+  const Cell& cell = c.cell(i);
+  if (!cell.id.empty()) return "'" + cell.id + "'";
+  return "the " + c.type_of(i).name + " at " + to_string(cell.at);
+}
+
+Site read_site(const Source& src, const YAML::Node& node, const YAML::Mark& fallback, SiteMarks& marks) {
+  const MapReader m(src, node, "arm site", fallback, "{cell: ID, face: DIR}");
+  m.check_keys({"cell", "face"});
+  marks.site = m.mark();
+  const MapReader::Entry& cell = m.require("cell", "(the id of the cell the arm end is docked on)");
+  const MapReader::Entry& face = m.require("face", "(one of +x -x +y -y +z -z)");
+  Site s;
+  s.cell = read_string(src, cell, "the 'cell' of an arm site");
+  marks.cell = cell.value_mark();
+  if (s.cell.empty()) fail(src, marks.cell, "the 'cell' of an arm site must be a cell id, found an empty string");
+  marks.face = face.value_mark();
+  s.face = read_dir(src, face.value, marks.face, "arm site face");
+  return s;
+}
+
+[[noreturn]] void report(const Source& src, const ConfigRead& r, const ConfigDefect& d) {
+  using K = ConfigDefect::Kind;
+  const Configuration& c = r.config;
+  const ConfigMarks& m = r.marks;
+  auto cell_marks = [&](CellIndex i) -> const CellMarks& { return m.cells.at(i); };
+  auto site_marks = [&]() -> const SiteMarks& { return m.arm->at(static_cast<std::size_t>(d.arm_end)); };
+  switch (d.kind) {
+    case K::empty:
+      fail(src, m.cells_key, d.message);
+    case K::duplicate_id: {
+      // The new cell is not in the configuration: its marks are the last ones read.
+      const CellMarks& second = cell_marks(d.cell);
+      const CellMarks& first = cell_marks(d.other);
+      fail(src, second.id ? *second.id : second.cell, d.message + " (first used on line " + line_of(*first.id) + ")");
+    }
+    case K::duplicate_position: {
+      const CellMarks& second = cell_marks(d.cell);
+      const CellMarks& first = cell_marks(d.other);
+      fail(src, second.at, d.message + " (the first is on line " + line_of(first.cell) + ")");
+    }
+    case K::functional_face_blocked: {
+      const CellMarks& cm = cell_marks(d.cell);
+      std::string message = d.message;
+      if (c.cell(d.cell).id.empty() || c.cell(d.other).id.empty()) {
+        // The core names cells by id; an expected cell may have none.
+        const Dir local = c.cell(d.cell).orientation.inverse().apply(d.face);
+        message = "the functional face " + std::string(to_string(local)) + " of " + name_of(c, d.cell) +
+                  " points " + std::string(to_string(d.face)) + " at " + name_of(c, d.other) +
+                  "; it must face an empty position";
+      }
+      fail(src, cm.orientation ? *cm.orientation : cm.at,
+           message + " (the blocking cell is on line " + line_of(cell_marks(d.other).cell) + ")");
+    }
+    case K::disconnected: {
+      std::string message = d.message;
+      if (c.cell(d.cell).id.empty()) {
+        const std::size_t tail = d.message.find(" (its part");
+        message = "the " + c.type_of(d.cell).name + " at " + to_string(c.cell(d.cell).at) +
+                  " is not connected to the rest of the body" +
+                  (tail == std::string::npos ? std::string() : d.message.substr(tail));
+      }
+      fail(src, cell_marks(d.cell).cell, message);
+    }
+    case K::arm_missing:
+      fail(src, m.root, d.message);
+    case K::arm_cell_missing:
+      fail(src, site_marks().cell, d.message);
+    case K::arm_face_functional:
+      fail(src, site_marks().face, d.message);
+    case K::arm_face_blocked: {
+      std::string message = d.message;
+      if (d.other != kNoCell) {
+        if (c.cell(d.other).id.empty())
+          message = "arm site " + to_string((*c.arm)[static_cast<std::size_t>(d.arm_end)]) + " faces " +
+                    name_of(c, d.other) + ": a docked end needs that position empty";
+        message += " (that cell is on line " + line_of(cell_marks(d.other).cell) + ")";
+      }
+      fail(src, site_marks().face, message);
+    }
+    case K::arm_ends_collide:
+      fail(src, site_marks().face, d.message);
+  }
+  fail(src, m.root, d.message);
+}
+
+}  // namespace
+
+ConfigRead read_configuration(const Source& src, const YAML::Node& root, bool initial, bool inline_in_problem,
+                              const std::shared_ptr<const Catalog>& inherited, CatalogCache& cache,
+                              const std::string& what) {
+  try {
+    const MapReader top(src, root, what, YAML::Mark(),
+                        inline_in_problem ? "{catalog, cells, arm}" : "with 'format: cellsat-config'");
+    check_header(top, "cellsat-config", !inline_in_problem);
+    top.check_keys({"format", "version", "catalog", "cells", "arm"});
+
+    std::shared_ptr<const Catalog> catalog = inherited ? inherited : Configuration::default_catalog_ptr();
+    if (const MapReader::Entry* e = top.find("catalog")) catalog = resolve_catalog(src, *e, cache);
+
+    ConfigRead r{Configuration(catalog), ConfigMarks{}};
+    r.marks.file = src.file;
+    r.marks.root = top.mark();
+
+    const MapReader::Entry& cells = top.require("cells", "(a sequence of {id, type, at, orientation})");
+    r.marks.cells_key = cells.key_mark();
+    if (cells.value.IsNull() || (cells.value.IsSequence() && cells.value.size() == 0))
+      fail(src, cells.key_mark(), "the configuration has no cells");
+    if (!cells.value.IsSequence())
+      fail(src, cells.value_mark(), "'cells' must be a sequence of cells, found " + describe(cells.value));
+
+    std::vector<std::string> type_names;
+    for (const CellType& t : catalog->types()) type_names.push_back(t.name);
+
+    for (std::size_t k = 0; k < cells.value.size(); ++k) {
+      const YAML::Node item = cells.value[k];
+      const MapReader m(src, item, "cell", item ? item.Mark() : cells.value_mark(),
+                        "{id: ID, type: TYPE, at: [x, y, z], orientation: {z: DIR, x: DIR}}");
+      m.check_keys({"id", "type", "at", "orientation"});
+      CellMarks marks;
+      marks.cell = m.mark();
+      Cell cell;
+
+      if (const MapReader::Entry* id = m.find("id")) {
+        cell.id = read_string(src, *id, "'id'");
+        marks.id = id->value_mark();
+        if (cell.id.empty()) fail(src, *marks.id, "'id' must not be empty");
+      } else if (initial) {
+        fail(src, m.mark(), "missing 'id' in cell (every cell of an initial configuration needs one)");
+      }
+
+      const MapReader::Entry& type = m.require("type");
+      const std::string type_name = read_string(src, type, "'type'");
+      marks.type = type.value_mark();
+      const std::optional<TypeIndex> t = catalog->find(type_name);
+      if (!t) {
+        std::string message = "unknown cell type '" + type_name + "'";
+        const std::string hint = did_you_mean(type_name, type_names);
+        if (!hint.empty())
+          message += hint;
+        else if (type_names.size() <= 12)
+          message += " (catalog '" + catalog->origin + "' has: " + join(type_names) + ")";
+        else
+          message += " (not in catalog '" + catalog->origin + "')";
+        fail(src, marks.type, message);
+      }
+      cell.type = *t;
+
+      const MapReader::Entry& at = m.require("at", "(its position [x, y, z])");
+      marks.at = at.value_mark();
+      cell.at = read_position(src, at);
+
+      if (const MapReader::Entry* o = m.find("orientation")) {
+        marks.orientation = o->value_mark();
+        cell.orientation = read_orientation(src, *o);
+      }
+
+      r.marks.cells.push_back(marks);
+      if (std::optional<ConfigDefect> d = r.config.add(std::move(cell))) report(src, r, *d);
+    }
+
+    if (const MapReader::Entry* arm = top.find("arm")) {
+      const YAML::Node& v = arm->value;
+      if (!v.IsSequence() || v.size() != 2) {
+        std::string found = describe(v);
+        if (v.IsSequence()) found = std::to_string(v.size()) + (v.size() == 1 ? " site" : " sites");
+        fail(src, arm->value_mark(),
+             "'arm' must be a sequence of two sites [{cell: ID, face: DIR}, {cell: ID, face: DIR}], found " + found);
+      }
+      std::array<Site, 2> sites;
+      std::array<SiteMarks, 2> marks;
+      for (std::size_t e = 0; e < 2; ++e) {
+        const YAML::Node item = v[e];
+        sites[e] = read_site(src, item, item ? item.Mark() : arm->value_mark(), marks[e]);
+      }
+      r.config.arm = sites;
+      r.marks.arm = marks;
+    }
+
+    if (std::optional<ConfigDefect> d = r.config.validate(initial)) report(src, r, *d);
+    return r;
+  } catch (const YAML::Exception& e) {
+    throw ReadError{diagnostic_at(src.file, e.mark, e.msg)};
+  }
+}
+
+}  // namespace detail
+
+Loaded<Configuration> parse_configuration(std::string_view text, const std::string& file, const std::string& base_dir,
+                                          bool initial) {
+  using namespace detail;
+  return guarded<Configuration>(file, [&] {
+    const Source src{file, base_dir};
+    CatalogCache cache;
+    return read_configuration(src, parse_document(text, src), initial, false, nullptr, cache,
+                              initial ? "initial configuration" : "configuration")
+        .config;
+  });
+}
+
+Loaded<Configuration> load_configuration(const std::string& path, bool initial) {
+  using namespace detail;
+  return guarded<Configuration>(path, [&] {
+    const FileText f = read_file(path);
+    if (!f.text) fail_unreadable(path, f.error);
+    const Source src{path, directory_of(path)};
+    CatalogCache cache;
+    return read_configuration(src, parse_document(*f.text, src), initial, false, nullptr, cache,
+                              initial ? "initial configuration" : "configuration")
+        .config;
+  });
+}
+
+}  // namespace cellsat::io

@@ -1,0 +1,5 @@
+format: cellsat-catalog
+version: 1
+types:
+  hub: {class: basic}
+  dish: {class: special, functional: [+z]}

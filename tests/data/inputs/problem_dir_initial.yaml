@@ -1,0 +1,4 @@
+format: cellsat-problem
+version: 1
+initial: meshes
+expected: expected.yaml

@@ -1,0 +1,2 @@
+format: cellsat-scene
+version: 1
