@@ -24,3 +24,33 @@ foreach(src IN LISTS CELLSAT_TESTS)
     add_dependencies(${name} cellsat_plan)  # CLI tests run the real executable
   endif()
 endforeach()
+
+# Packaging tests (fmt's find-package-test and add-subdirectory-test), driven by
+# package/run.cmake: build a small consumer against an install of this build tree, and
+# against the source tree embedded with add_subdirectory.
+if(CELLSAT_INSTALL)
+  set(_cellsat_package_args
+    -DCELLSAT_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER})
+  add_test(NAME package.find_package
+    COMMAND ${CMAKE_COMMAND} -DMODE=find_package ${_cellsat_package_args}
+      -DCELLSAT_BINARY_DIR=${PROJECT_BINARY_DIR}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/find_package
+      -DCONFIG=$<CONFIG> -DBUILD_TYPE=$<CONFIG>
+      -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+      -DSANITIZE=${CELLSAT_SANITIZE}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+  set_tests_properties(package.find_package PROPERTIES LABELS package TIMEOUT 900)
+  # It compiles the library once more (Debug, the quickest, on two cores) without this
+  # build's flags, so a sanitizer build would only repeat it.
+  if(NOT CELLSAT_SANITIZE)
+    add_test(NAME package.add_subdirectory
+      COMMAND ${CMAKE_COMMAND} -DMODE=add_subdirectory ${_cellsat_package_args}
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/add_subdirectory
+        -DBUILD_TYPE=Debug
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+    set_tests_properties(package.add_subdirectory PROPERTIES
+      LABELS package TIMEOUT 900 PROCESSORS 2)
+  endif()
+endif()
