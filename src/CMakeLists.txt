@@ -6,6 +6,8 @@ add_library(cellsat STATIC
   configuration/configuration.cpp
   problem/problem.cpp
   arm/arm.cpp
+  arm/inverse.cpp
+  arm/reach.cpp
   plan/plan.cpp
   verify/verify.cpp
 )

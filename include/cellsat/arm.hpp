@@ -3,7 +3,10 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -58,5 +61,70 @@ std::optional<Rotation> lattice_rotation(const Eigen::Isometry3d& pose, double t
 
 // The eight corners of link k's box (cross-section width × length), in frame B.
 std::array<Eigen::Vector3d, 8> link_corners(const ArmModel& arm, const ArmPose& pose, int k);
+
+// Inverse kinematics. The pitch joints θ2..θ4 turn about parallel axes, so the links,
+// the wrist point J4 and z_E lie in one plane through the base axis, turned by θ1; a
+// pose is reachable only when its z_E and position lie in such a plane. Solutions:
+// both θ1 branches (the plane's two normals) × elbow up and down, θ5 from the
+// remaining roll; only those within the joint limits. When the target and z_E both lie
+// on the base axis θ1 is free; the four lattice-aligned planes (θ1 = 0, ±π/2, π) stand
+// for that family.
+struct IkSolutions {
+  std::array<Joints, 8> q;
+  int count = 0;
+  const Joints* begin() const { return q.data(); }
+  const Joints* end() const { return q.data() + count; }
+};
+// All solutions reaching `target` = T_BE exactly (within `tol` in position and axes).
+IkSolutions inverse(const ArmModel& arm, const Eigen::Isometry3d& target, double tol = 1e-9);
+
+// A target site seen from a base site, in the base frame B: the offset of the target's
+// cell from the base cell and the target's face, both in B's axes. Every base site sees
+// the lattice the same way in its own frame, so reach is computed once in B.
+struct RelativeSite {
+  Vec3i cell;
+  Dir face = Dir::pz;
+  friend bool operator==(const RelativeSite& a, const RelativeSite& b) { return a.cell == b.cell && a.face == b.face; }
+};
+RelativeSite relative_site(Vec3i base_cell, Dir base_face, Vec3i target_cell, Dir target_face);
+// The world site that a relative site names, seen from a base site.
+std::pair<Vec3i, Dir> absolute_site(Vec3i base_cell, Dir base_face, const RelativeSite& target);
+
+// The end pose T_BE docked at a relative site with x_E along in-face axis `key` (0..3:
+// the canonical in-face axis of the target's face turned by key × 90° about its normal).
+Eigen::Isometry3d dock_pose(const RelativeSite& target, int key);
+// All joint vectors docking at a relative site, over the four keys.
+struct DockSolutions {
+  std::array<Joints, 32> q;
+  std::array<std::uint8_t, 32> key{};
+  int count = 0;
+};
+DockSolutions inverse_dock(const ArmModel& arm, const RelativeSite& target);
+
+// Which relative sites the moving end can dock at from a base site on an unobstructed
+// lattice: kinematics and joint limits only (collisions are the collision layer's). The
+// table covers every offset the stretched arm can span and answers in O(1).
+class ReachTable {
+ public:
+  explicit ReachTable(const ArmModel& arm);
+  // Crawl: the end docks on the target site. Carry: the end holds a payload whose new
+  // position is target.cell with its grip face target.face; the payload must not sit on
+  // the base cell or where the base end is.
+  bool reachable(const RelativeSite& target, bool carrying = false) const;
+  bool reachable(Vec3i base_cell, Dir base_face, Vec3i target_cell, Dir target_face, bool carrying = false) const {
+    return reachable(relative_site(base_cell, base_face, target_cell, target_face), carrying);
+  }
+  // Every reachable relative site, in a fixed order (by face, then z, y, x).
+  const std::vector<RelativeSite>& sites() const { return sites_; }
+  int radius() const { return radius_; }
+
+ private:
+  int radius_ = 0;
+  int side_ = 0;
+  std::vector<std::uint8_t> table_;  // [face][z][y][x] -> 1 if reachable
+  std::vector<RelativeSite> sites_;
+  std::size_t index(const RelativeSite& t) const;
+  bool inside(const Vec3i& v) const;
+};
 
 }  // namespace cellsat
