@@ -8,6 +8,8 @@ add_library(cellsat STATIC
   arm/arm.cpp
   arm/inverse.cpp
   arm/reach.cpp
+  arm/jacobian.cpp
+  arm/conditions.cpp
   plan/plan.cpp
   verify/verify.cpp
 )
@@ -27,6 +29,7 @@ add_library(cellsat_io STATIC
   io/configuration_io.cpp
   io/problem_io.cpp
   io/plan_io.cpp
+  io/arm_io.cpp
 )
 add_library(cellsat::io ALIAS cellsat_io)
 set_target_properties(cellsat_io PROPERTIES EXPORT_NAME io)

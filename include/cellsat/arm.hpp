@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -126,5 +127,19 @@ class ReachTable {
   std::size_t index(const RelativeSite& t) const;
   bool inside(const Vec3i& v) const;
 };
+
+// The geometric Jacobian at q in frame B: rows 0-2 the linear velocity of E's origin,
+// rows 3-5 the angular velocity of E, per unit rate of each joint.
+Eigen::Matrix<double, 6, 5> jacobian(const ArmModel& arm, const Joints& q);
+
+// An operating condition (the paper's W_w for crawling, W_c for carrying): a canonical
+// local geometry of the lattice around a base site and a target in it that the arm
+// reaches, counted once up to the symmetries of the base site.
+struct OperatingCondition {
+  std::string geometry;  // "flat", "convex edge", "concave corner", "step up", "step down", "gap"
+  RelativeSite target;   // a representative, in the base frame
+  int solutions = 0;     // IK solutions docking there (all keys)
+};
+std::vector<OperatingCondition> operating_conditions(const ArmModel& arm, bool carrying);
 
 }  // namespace cellsat

@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "cellsat/arm.hpp"
 #include "cellsat/catalog.hpp"
 #include "cellsat/configuration.hpp"
 #include "cellsat/plan.hpp"
@@ -60,5 +61,9 @@ std::string plan_to_json(const Plan& plan);
 // Writes atomically: a temporary file in the same directory, renamed over `path` only when
 // complete, so a failure never leaves a partial file. Returns the error, if any.
 std::optional<Diagnostic> write_plan(const std::string& path, const Plan& plan);
+
+// The assembling cell's parameters (data/arm/default.yaml), validated like every input.
+Loaded<ArmModel> load_arm_model(const std::string& path);
+Loaded<ArmModel> parse_arm_model(std::string_view text, const std::string& file);
 
 }  // namespace cellsat::io
