@@ -1,7 +1,7 @@
 // cellsat_plan: the command-line face of cellsat. Subcommands:
 //   check FILE            validate a catalog, configuration or problem and summarise it
 //   verify PROBLEM PLAN   replay a plan and check every invariant of DESIGN §5
-// Exit status: 0 ok, 1 no plan or invalid plan, 2 bad input (DESIGN, README).
+// Exit status: 0 ok, 1 no plan or invalid plan, 2 bad input, 3 internal error (a bug).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -18,6 +18,7 @@ namespace {
 constexpr int kOk = 0;
 constexpr int kInvalid = 1;
 constexpr int kBadInput = 2;
+constexpr int kInternalError = 3;  // a bug in cellsat: never expected
 
 using namespace cellsat;
 
@@ -150,8 +151,8 @@ int main(int argc, char** argv) {
     if (*verify_cmd) return verify_command(problem_path, plan_path);
   } catch (const std::exception& e) {
     // The library does not throw; this is the last guard against a crash.
-    std::cerr << "cellsat_plan: internal error: " << e.what() << "\n";
-    return kInvalid;
+    std::cerr << "cellsat_plan: internal error (please report): " << e.what() << "\n";
+    return kInternalError;
   }
   return kBadInput;
 }
