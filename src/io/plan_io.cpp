@@ -34,9 +34,14 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_reader.hpp"
+
 namespace cellsat::io {
 
 namespace {
+
+using detail::did_you_mean;
+using detail::join;
 
 using ojson = nlohmann::ordered_json;
 
@@ -157,51 +162,7 @@ LineCol locate(const std::string& text, const JPath& path, bool at_key, int occu
   }
 }
 
-// ---- suggestions --------------------------------------------------------------------
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-// The same rule as the YAML readers: a case-insensitive match, or an edit distance of at
-// most 2 that is smaller than the candidate's length; ties to the earliest candidate.
-std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
-  for (const std::string& c : candidates)
-    if (lower(c) == lower(word)) return "; did you mean '" + c + "'?";
-  std::size_t best = std::numeric_limits<std::size_t>::max();
-  const std::string* pick = nullptr;
-  for (const std::string& c : candidates) {
-    const std::size_t d = edit_distance(word, c);
-    if (d <= 2 && d < c.size() && d < best) {
-      best = d;
-      pick = &c;
-    }
-  }
-  return pick ? "; did you mean '" + *pick + "'?" : std::string();
-}
-
-std::string join(const std::vector<std::string>& words) {
-  std::string s;
-  for (const std::string& w : words) s += (s.empty() ? "" : ", ") + w;
-  return s;
-}
+// Suggestions (did_you_mean, join) are the YAML readers' own: one rule for every file.
 
 // ---- typed reads --------------------------------------------------------------------
 
