@@ -6,6 +6,8 @@ if(NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)  # the namespaced name exists only from 0.8
 endif()
 find_package(nlohmann_json 3.10 REQUIRED)
+# Functional meshes (src/io/mesh_io.cpp, private to cellsat_io); its config says 5.2.4.
+find_package(assimp 5.2 REQUIRED)
 if(CELLSAT_BUILD_APPS)
   find_package(CLI11 2.1 REQUIRED)
 endif()

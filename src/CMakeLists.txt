@@ -3,6 +3,7 @@
 add_library(cellsat STATIC
   lattice/lattice.cpp
   catalog/catalog.cpp
+  catalog/meshes.cpp
   configuration/configuration.cpp
   problem/problem.cpp
   arm/arm.cpp
@@ -30,8 +31,9 @@ add_library(cellsat_io STATIC
   io/problem_io.cpp
   io/plan_io.cpp
   io/arm_io.cpp
+  io/mesh_io.cpp
 )
 add_library(cellsat::io ALIAS cellsat_io)
 set_target_properties(cellsat_io PROPERTIES EXPORT_NAME io)
-target_link_libraries(cellsat_io PUBLIC cellsat PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(cellsat_io PUBLIC cellsat PRIVATE yaml-cpp nlohmann_json::nlohmann_json assimp::assimp)
 cellsat_options(cellsat_io)

@@ -135,7 +135,19 @@ TEST(IoInputs, DefaultCatalogFileEqualsBuiltIn) {
     EXPECT_EQ(f.cell_class, t.cell_class) << t.name;
     EXPECT_EQ(f.functional, t.functional) << t.name;
     EXPECT_EQ(f.symmetry, t.symmetry) << t.name;
-    EXPECT_EQ(f.mesh, t.mesh) << t.name;
+    // The file names its meshes, the built-in catalog generates the same triangles in
+    // code: equal within 1e-6 (assimp reads STL in single precision).
+    EXPECT_EQ(f.mesh.empty(), t.mesh_geometry == nullptr) << t.name;
+    EXPECT_TRUE(t.mesh.empty()) << t.name;
+    ASSERT_EQ(f.mesh_geometry == nullptr, t.mesh_geometry == nullptr) << t.name;
+    if (!t.mesh_geometry) continue;
+    const TriangleMesh& fm = *f.mesh_geometry;
+    const TriangleMesh& tm = *t.mesh_geometry;
+    ASSERT_EQ(fm.triangles.size(), tm.triangles.size()) << t.name;
+    for (std::size_t k = 0; k < tm.triangles.size(); ++k)
+      for (std::size_t v = 0; v < 3; ++v)
+        EXPECT_LE((fm.vertices[fm.triangles[k][v]] - tm.vertices[tm.triangles[k][v]]).cwiseAbs().maxCoeff(), 1e-6)
+            << t.name << " triangle " << k << " vertex " << v;
   }
   // Same order too, so type indices agree.
   for (std::size_t i = 0; i < builtin.size(); ++i) EXPECT_EQ(file.types()[i].name, builtin.types()[i].name);
@@ -870,6 +882,22 @@ TEST(IoInputs, CatalogMissingMesh) {
   const std::string dir = lines({"format: cellsat-catalog", "version: 1", "types:",
                                  "  dish: {class: specialized, functional: [+z], mesh: meshes}"});
   EXPECT_TRUE(Rejected(catalog(dir), "c.yaml", where(dir, "meshes"), "Is a directory"));
+}
+
+// A mesh file that assimp cannot read, or whose triangles reach outside the cell and the
+// positions in front of its functional faces (a +x plate on a +z-only type), is rejected
+// at the mesh value.
+TEST(IoInputs, CatalogBadMesh) {
+  const std::string text = lines({"format: cellsat-catalog", "version: 1", "types:",
+                                  "  dish: {class: specialized, functional: [+z], mesh: meshes/garbage.stl}"});
+  EXPECT_TRUE(Rejected(catalog(text), "c.yaml", where(text, "meshes/garbage.stl"),
+                       "cannot load mesh 'meshes/garbage.stl' of type 'dish' ("));
+  const std::string far = lines({"format: cellsat-catalog", "version: 1", "types:",
+                                 "  dish: {class: specialized, functional: [+z], mesh: meshes/too_far.stl}"});
+  EXPECT_TRUE(Rejected(catalog(far), "c.yaml", where(far, "meshes/too_far.stl"), "in front of its functional faces"));
+  const std::string ok = lines({"format: cellsat-catalog", "version: 1", "types:",
+                                "  panel: {class: specialized, functional: [+x], mesh: meshes/too_far.stl}"});
+  EXPECT_TRUE(Accepted(catalog(ok)));
 }
 
 TEST(IoInputs, CatalogMissingOrEmptyTypes) {

@@ -1,6 +1,7 @@
 // Catalog files (DESIGN §2): format, version, types: {NAME: {class, functional, mesh}}.
 #include <limits>
 
+#include "mesh_io.hpp"
 #include "yaml_reader.hpp"
 
 namespace cellsat::io {
@@ -86,6 +87,7 @@ std::shared_ptr<const Catalog> read_catalog(const Source& src, const YAML::Node&
              "every face of " + what + " is functional; a cell needs at least one interface to connect");
 
       std::string mesh;
+      std::shared_ptr<const TriangleMesh> geometry;
       if (const MapReader::Entry* me = m.find("mesh")) {
         const std::string ref = read_string(src, *me, "'mesh' of " + what);
         if (ref.empty()) fail(src, me->value_mark(), "'mesh' of " + what + " must be a path, found an empty string");
@@ -94,8 +96,17 @@ std::shared_ptr<const Catalog> read_catalog(const Source& src, const YAML::Node&
           fail(src, me->value_mark(),
                "cannot read mesh '" + ref + "' of " + what + " (" + absolute_path(path) + "): " + *error);
         mesh = canonical_path(path);
+        MeshRead read = read_mesh(path);
+        if (!read.mesh)
+          fail(src, me->value_mark(), "cannot load mesh '" + ref + "' of " + what + " (" + mesh + "): " + read.error);
+        const std::string outside = mesh_outside(*read.mesh, functional);
+        if (!outside.empty())
+          fail(src, me->value_mark(),
+               "mesh '" + ref + "' of " + what + " must lie in the cell and the empty positions in front of its "
+               "functional faces (DESIGN §2), but " + outside);
+        geometry = std::move(read.mesh);
       }
-      catalog->add(name, cell_class, functional, std::move(mesh));
+      catalog->add(name, cell_class, functional, std::move(mesh), std::move(geometry));
     }
     catalog->origin = canonical_path(src.file);
     return catalog;
