@@ -134,11 +134,20 @@ Eigen::Matrix<double, 6, 5> jacobian(const ArmModel& arm, const Joints& q);
 
 // An operating condition (the paper's W_w for crawling, W_c for carrying): a canonical
 // local geometry of the lattice around a base site and a target in it that the arm
-// reaches, counted once up to the symmetries of the base site.
+// reaches, counted once up to the symmetries of the base site, under the first geometry
+// it occurs in (docs/kinematics.md §5 defines them and lists the result).
 struct OperatingCondition {
   std::string geometry;  // "flat", "convex edge", "concave corner", "step up", "step down", "gap"
   RelativeSite target;   // a representative, in the base frame
   int solutions = 0;     // IK solutions docking there (all keys)
+  // The geometry's parameters where it first occurs (docs/kinematics.md): the feature's
+  // column offset along x_B, and the step height or gap width (0 where there is none).
+  int distance = 0, size = 0;
+  // Screens, not verdicts (the collision and joint layers decide):
+  bool approach_reachable = true;  // IK exists all along the straight 0.2 approach
+  bool approach_clear = true;      // the position two cells in front of the target is empty
+  bool docked_clear = true;        // some docked solution's links (and payload) miss the structure
+  bool head_on = false;            // carrying: the face opposite the grip face docks to the structure
 };
 std::vector<OperatingCondition> operating_conditions(const ArmModel& arm, bool carrying);
 
