@@ -13,12 +13,16 @@ add_library(cellsat STATIC
   arm/conditions.cpp
   plan/plan.cpp
   verify/verify.cpp
+  collision/world.cpp
+  collision/sweep.cpp
 )
 add_library(cellsat::cellsat ALIAS cellsat)
 target_include_directories(cellsat PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cellsat PUBLIC Eigen3::Eigen)
+# FCL stays behind src/collision/ (no FCL type in a public header).
+target_link_libraries(cellsat PRIVATE fcl)
 target_compile_features(cellsat PUBLIC cxx_std_17)
 cellsat_options(cellsat)
 

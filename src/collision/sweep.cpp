@@ -1,0 +1,706 @@
+// The conservative sweep check and the clearance of an arm motion (docs/collision.md).
+//
+// Between two rows the joints move linearly, so a point of body b (link k, or the carried
+// cells) moves at a speed of at most Σ_j |q̇_j| · R_jb, R_jb bounding its distance from
+// joint j's axis: over a stretch of the motion its path is at most the stretch's bound
+// β = Σ_j (Σ over segments |Δq_j|) · R_jb long. Split the stretch [a, b] at m: until m
+// every point stays within β[a, m] of where it was at a, after m within β[m, b] of where
+// it is at b. So the body inflated by β[a, m] at a and by β[m, b] at b covers its whole
+// sweep, and when neither inflated body meets anything, nothing meets the body anywhere
+// on [a, b]. A stretch whose check fails is halved, down to inflations below `epsilon`,
+// where the contact is reported. Checks are boolean (FCL collide); each *track* (a body
+// against the world, or a pair of bodies of the arm) is certified on its own, from the
+// whole motion down, so a body far from everything costs two checks.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "fcl_world.hpp"
+
+namespace cellsat {
+
+namespace {
+
+constexpr int kLinks = 4;
+constexpr int kCarried = 4;  // body index of the carried cells in the bound table
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string quoted(const std::string& id) { return "'" + id + "'"; }
+
+// The motion's fixed geometry: link sizes, the bound table R[j][b], the carried cells'
+// FCL objects.
+struct Geometry {
+  const ArmModel& arm;
+  double hw = 0, hd = 0;
+  std::array<double, kLinks> L{};
+  double R[5][5] = {};  // joint j (0..4), body b (links 0..3, carried 4)
+  std::array<double, kLinks> link_radius{};  // bounding sphere about each link box's centre
+
+  explicit Geometry(const ArmModel& a, const std::vector<CarriedCell>& load) : arm(a) {
+    hw = 0.5 * arm.link_width;
+    hd = hw * std::sqrt(2.0);
+    for (int k = 0; k < kLinks; ++k) L[static_cast<std::size_t>(k)] = arm.link_lengths[static_cast<std::size_t>(k)];
+    auto sum = [&](int from, int to) {
+      double s = 0;
+      for (int i = from; i <= to; ++i) s += L[static_cast<std::size_t>(i)];
+      return s;
+    };
+    // Links. Joint 0 turns about z_B, which passes through J2 (points[1]); joints 1..3
+    // pitch about axes through points[1..3]. Link k starts at points[k]; its box is within
+    // hypot(L_k, hd) of that start and within hd of its own axis.
+    for (int k = 0; k < kLinks; ++k) {
+      const double reach = std::hypot(L[static_cast<std::size_t>(k)], hd);
+      R[0][k] = k == 0 ? hd : sum(1, k - 1) + reach;
+      for (int j = 1; j <= k; ++j) R[j][k] = sum(j, k - 1) + reach;
+      link_radius[static_cast<std::size_t>(k)] = std::hypot(0.5 * L[static_cast<std::size_t>(k)], hd);
+    }
+    // Carried cells: every point within r of E's origin and within rho of the z_E axis
+    // (checked on the unit cubes' corners and the meshes' vertices: distances from a point
+    // or an axis are convex, so the hull's extreme is at a vertex).
+    double r = 0, rho = 0;
+    auto see = [&](const Eigen::Vector3d& p) {
+      r = std::max(r, p.norm());
+      rho = std::max(rho, std::hypot(p.x(), p.y()));
+    };
+    for (const CarriedCell& c : load) {
+      for (double x : {-0.5, 0.5})
+        for (double y : {-0.5, 0.5})
+          for (double z : {-0.5, 0.5}) see(c.in_end * Eigen::Vector3d(x, y, z));
+      if (c.mesh)
+        for (const Eigen::Vector3d& v : c.mesh->vertices) see(c.in_end * v);
+    }
+    R[0][kCarried] = sum(1, 3) + r;
+    for (int j = 1; j <= 3; ++j) R[j][kCarried] = sum(j, 3) + r;
+    R[4][kCarried] = rho;
+  }
+};
+
+// Per-joint cumulative |Δq| along the rows, so that any stretch's bound is a difference.
+struct Travel {
+  std::vector<std::array<double, 5>> acc;  // acc[r][j] = Σ_{i<r} |q[i+1][j] − q[i][j]|
+  const std::vector<Joints>* q = nullptr;
+
+  explicit Travel(const std::vector<Joints>& rows) : q(&rows) {
+    acc.resize(rows.size());
+    acc[0].fill(0.0);
+    for (std::size_t r = 1; r < rows.size(); ++r)
+      for (int j = 0; j < 5; ++j)
+        acc[r][static_cast<std::size_t>(j)] =
+            acc[r - 1][static_cast<std::size_t>(j)] + std::abs(rows[r][j] - rows[r - 1][j]);
+  }
+  double at(double t, int j) const {
+    const auto r = static_cast<std::size_t>(std::floor(t));
+    const std::size_t last = acc.size() - 1;
+    if (r >= last) return acc[last][static_cast<std::size_t>(j)];
+    const double f = t - static_cast<double>(r);
+    return acc[r][static_cast<std::size_t>(j)] + f * (acc[r + 1][static_cast<std::size_t>(j)] - acc[r][static_cast<std::size_t>(j)]);
+  }
+  Joints joints(double t) const {
+    const auto r = static_cast<std::size_t>(std::floor(t));
+    const std::size_t last = q->size() - 1;
+    if (r >= last) return (*q)[last];
+    const double f = t - static_cast<double>(r);
+    if (f == 0.0) return (*q)[r];
+    return (*q)[r] + f * ((*q)[r + 1] - (*q)[r]);
+  }
+};
+
+// One thing to certify over the motion: body `body` against the world (frame < 0), or
+// against link `frame` of the arm (in that link's frame).
+struct Track {
+  int body = 0;    // 0..3 links, 4 + p carried cell p
+  int frame = -1;  // -1: the world; else the link it is checked against
+  int first_joint = 0, last_joint = 0;  // the joints that move it in that frame
+  int bound_body() const { return body < kLinks ? body : kCarried; }
+};
+
+// A box in some frame: pose of its centre and half extents.
+struct BoxPose {
+  Eigen::Isometry3d pose;
+  Eigen::Vector3d half;
+};
+
+class Sweeper {
+ public:
+  Sweeper(const CollisionWorld& world, const ArmMotion& motion, const SweepOptions& options)
+      : w_(world.impl()),
+        world_(world),
+        m_(motion),
+        opt_(options),
+        geo_(*motion.arm, motion.load),
+        travel_(motion.rows->q),
+        phases_(motion_phases(motion)) {
+    const std::size_t n = motion.rows->q.size();
+    rows_.reserve(n);
+    for (const Joints& q : motion.rows->q) rows_.push_back(forward(*motion.arm, q));
+    cube_half_ = Eigen::Vector3d::Constant(0.5 - w_.margin);
+    for (const CarriedCell& c : motion.load) {
+      Load l;
+      if (c.mesh) {
+        l.bvh = w_.cached_bvh(c.mesh.get());
+        if (!l.bvh) l.bvh = make_bvh(*c.mesh);
+        l.mesh = std::make_unique<FclObject>(l.bvh);
+        const fcl::AABBd& box = l.bvh->aabb_local;
+        l.hull_centre = 0.5 * (box.min_ + box.max_);
+        l.hull_half = 0.5 * (box.max_ - box.min_);
+      }
+      double r = cube_half_.norm();
+      if (c.mesh)
+        for (const Eigen::Vector3d& v : c.mesh->vertices) r = std::max(r, v.norm());
+      l.radius = r;
+      load_.push_back(std::move(l));
+    }
+    box_a_ = std::make_shared<fcl::Boxd>(1, 1, 1);
+    box_b_ = std::make_shared<fcl::Boxd>(1, 1, 1);
+    obj_a_ = std::make_unique<FclObject>(box_a_);
+    obj_b_ = std::make_unique<FclObject>(box_b_);
+    // Tracks: every body against the world, then the pairs of the arm that may meet.
+    for (int k = 0; k < kLinks; ++k) tracks_.push_back(Track{k, -1, 0, k});
+    for (std::size_t p = 0; p < motion.load.size(); ++p)
+      tracks_.push_back(Track{kLinks + static_cast<int>(p), -1, 0, 4});
+    if (options.self_collisions) {
+      tracks_.push_back(Track{2, 0, 1, 2});
+      tracks_.push_back(Track{3, 0, 1, 3});
+      tracks_.push_back(Track{3, 1, 2, 3});
+      for (std::size_t p = 0; p < motion.load.size(); ++p)
+        for (int i = 0; i < kLinks; ++i) tracks_.push_back(Track{kLinks + static_cast<int>(p), i, i + 1, 4});
+    }
+  }
+
+  SweepResult run() {
+    SweepResult out;
+    const double last = static_cast<double>(rows_.size() - 1);
+    double best = kInf;
+    for (const Track& tr : tracks_) {
+      std::optional<Hit> hit;
+      if (rows_.size() == 1)
+        hit = check(tr, 0.0, 0.0, 0.0, 0.0) ? std::nullopt : std::optional<Hit>(last_hit_);
+      else
+        hit = certify(tr, 0.0, last, best);
+      if (hit && hit->param < best) {
+        best = hit->param;
+        out.contact = describe(tr, *hit);
+      }
+    }
+    out.checks = checks_;
+    return out;
+  }
+
+  // The un-inflated check of one pose with the given phase filters.
+  std::optional<Contact> pose(const Joints& q, bool separate, bool dock) {
+    fixed_pose_ = forward(*m_.arm, q);
+    use_fixed_ = true;
+    fixed_separate_ = separate;
+    fixed_dock_ = dock;
+    for (const Track& tr : tracks_)
+      if (!check(tr, 0.0, 0.0, 0.0, 0.0)) return describe(tr, last_hit_);
+    return std::nullopt;
+  }
+
+ private:
+  struct Load {
+    std::shared_ptr<FclMesh> bvh;
+    std::unique_ptr<FclObject> mesh;
+    Eigen::Vector3d hull_centre = Eigen::Vector3d::Zero(), hull_half = Eigen::Vector3d::Zero();
+    double radius = 0;
+  };
+  struct Hit {
+    double param = 0;
+    WorldCell cell = kNoWorldCell;
+  };
+
+  const CollisionWorld::Impl& w_;
+  const CollisionWorld& world_;
+  const ArmMotion& m_;
+  const SweepOptions& opt_;
+  Geometry geo_;
+  Travel travel_;
+  MotionPhases phases_;
+  std::vector<ArmPose> rows_;
+  std::vector<Load> load_;
+  std::vector<Track> tracks_;
+  Eigen::Vector3d cube_half_;
+  std::shared_ptr<fcl::Boxd> box_a_, box_b_;
+  std::unique_ptr<FclObject> obj_a_, obj_b_;
+  std::size_t checks_ = 0;
+  Hit last_hit_;
+  ArmPose fixed_pose_;
+  bool use_fixed_ = false, fixed_separate_ = false, fixed_dock_ = false;
+
+  ArmPose pose_at(double t) const {
+    const double r = std::floor(t);
+    if (t == r) return rows_[static_cast<std::size_t>(r)];
+    return forward(*m_.arm, travel_.joints(t));
+  }
+
+  // The bound on how far any point of the track's body moves over [a, b], and which joints
+  // move it there (bit j).
+  double bound(const Track& tr, double a, double b, unsigned* moving = nullptr) const {
+    double s = 0;
+    unsigned mask = 0;
+    for (int j = tr.first_joint; j <= tr.last_joint; ++j) {
+      const double d = travel_.at(b, j) - travel_.at(a, j);
+      if (d > 0) {
+        s += d * geo_.R[j][tr.bound_body()];
+        mask |= 1u << j;
+      }
+    }
+    if (moving) *moving = mask;
+    return s;
+  }
+
+  // Where to split [a, b]: the middle for a fraction of a segment, else the row that
+  // splits the track's bound most evenly.
+  double split(const Track& tr, double a, double b) const {
+    if (b - a <= 1.0 + 1e-12 || std::floor(a) != a || std::floor(b) != b) return 0.5 * (a + b);
+    const double total = bound(tr, a, b);
+    double lo = a + 1, hi = b - 1;  // rows strictly inside
+    while (lo < hi) {
+      const double mid = std::floor(0.5 * (lo + hi));
+      if (bound(tr, a, mid) < 0.5 * total)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    // lo is the first row with at least half the bound behind it; its predecessor may split better.
+    if (lo - 1 > a && std::abs(bound(tr, a, lo - 1) - 0.5 * total) < std::abs(bound(tr, a, lo) - 0.5 * total))
+      lo -= 1;
+    return lo;
+  }
+
+  // Certifies [a, b] for one track: returns the earliest contact found, or none when the
+  // track's body is clear over the whole stretch. Stretches starting after `limit` (a
+  // contact already found elsewhere) are not searched.
+  std::optional<Hit> certify(const Track& tr, double a, double b, double limit) {
+    if (a > limit) return std::nullopt;
+    const double m = split(tr, a, b);
+    unsigned left_moving = 0, right_moving = 0;
+    const double left = bound(tr, a, m, &left_moving), right = bound(tr, m, b, &right_moving);
+    if (!check(tr, a, left, a, m, left_moving)) {
+      if (left < opt_.epsilon) return last_hit_;
+      if (auto h = certify(tr, a, m, limit)) return h;
+    }
+    if (!check(tr, b, right, m, b, right_moving)) {
+      if (right < opt_.epsilon) return last_hit_;
+      if (auto h = certify(tr, m, b, limit)) return h;
+    }
+    return std::nullopt;
+  }
+
+  // Half extents of a box inflated by delta for displacements perpendicular to `axis`
+  // (when `has_axis`), or in any direction.
+  static Eigen::Vector3d inflate(const Eigen::Matrix3d& R, Eigen::Vector3d half, double delta, bool has_axis,
+                                 const Eigen::Vector3d& axis) {
+    for (int c = 0; c < 3; ++c) {
+      double e = delta;
+      if (has_axis) {
+        const double cos_a = R.col(c).dot(axis);
+        e = delta * std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a));
+      }
+      half[c] += e;
+    }
+    return half;
+  }
+
+  BoxPose link_box(const ArmPose& p, int k) const {
+    BoxPose b;
+    const double len = geo_.L[static_cast<std::size_t>(k)];
+    b.pose = p.link_frames[static_cast<std::size_t>(k)] * Eigen::Translation3d(0, 0, 0.5 * len);
+    b.half = Eigen::Vector3d(geo_.hw, geo_.hw, 0.5 * len);
+    return b;
+  }
+  Eigen::Isometry3d carried_pose(const ArmPose& p, std::size_t c) const { return p.end * m_.load[c].in_end; }
+
+  bool check(const Track& tr, double t, double delta, double lo, double hi, unsigned moving = 0) {
+    ++checks_;
+    const ArmPose p = use_fixed_ ? fixed_pose_ : pose_at(t);
+    // The direction every displacement is perpendicular to, when one joint axis (or the
+    // parallel pitch axes) alone moves the body in the frame of the check.
+    bool has_axis = false;
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+    // From frame B to the check's frame: the world, or the link the body is checked against.
+    const Eigen::Isometry3d to_frame =
+        tr.frame < 0 ? m_.base_frame : p.link_frames[static_cast<std::size_t>(tr.frame)].inverse();
+    if (moving != 0 && (moving & ~1u) == 0) {  // θ1 alone: about z_B
+      has_axis = true;
+      axis = (to_frame.linear() * Eigen::Vector3d::UnitZ()).normalized();
+    } else if (moving != 0 && (moving & ~0xEu) == 0) {  // pitch joints alone: about parallel x axes
+      has_axis = true;
+      axis = (to_frame.linear() * p.link_frames[1].linear().col(0)).normalized();
+    } else if (moving != 0 && (moving & ~0x10u) == 0) {  // θ5 alone: about z_E
+      has_axis = true;
+      axis = (to_frame.linear() * p.end.linear().col(2)).normalized();
+    }
+
+    if (tr.frame < 0) return check_world(tr, p, t, delta, lo, hi, has_axis, axis);
+    return check_self(tr, p, t, delta, to_frame, has_axis, axis);
+  }
+
+  struct QueryData {
+    fcl::CollisionRequestd request = collision_request();
+    fcl::DistanceRequestd dreq = distance_request();
+    WorldCell skip[2] = {kNoWorldCell, kNoWorldCell};
+    FclObject* exact = nullptr;  // a carried mesh: the hull found a cell, now the mesh itself
+    double exact_delta = 0;
+    WorldCell hit = kNoWorldCell;
+  };
+
+  static bool on_candidate(FclObject* a, FclObject* b, void* data) {
+    auto* d = static_cast<QueryData*>(data);
+    FclObject* cell_obj = untag(a) != kNoWorldCell ? a : b;
+    FclObject* query = cell_obj == a ? b : a;
+    const WorldCell c = untag(cell_obj);
+    if (c == d->skip[0] || c == d->skip[1]) return false;
+    fcl::CollisionResultd r;
+    if (fcl::collide(query, cell_obj, d->request, r) == 0) return false;
+    if (d->exact) {
+      fcl::CollisionResultd re;
+      if (fcl::collide(d->exact, cell_obj, d->request, re) == 0) {
+        if (d->exact_delta <= 0) return false;
+        fcl::DistanceResultd dr;
+        if (fcl::distance(d->exact, cell_obj, d->dreq, dr) > d->exact_delta) return false;
+      }
+    }
+    d->hit = c;
+    return true;
+  }
+
+  bool query_world(const BoxPose& box, QueryData& d) {
+    box_a_->side = 2 * box.half;
+    box_a_->computeLocalAABB();
+    obj_a_->setTransform(box.pose);
+    obj_a_->computeAABB();
+    w_.manager->collide(obj_a_.get(), &d, on_candidate);
+    return d.hit == kNoWorldCell;
+  }
+
+  bool check_world(const Track& tr, const ArmPose& p, double t, double delta, double lo, double hi, bool has_axis,
+                   const Eigen::Vector3d& axis) {
+    if (w_.live_count == 0) return true;
+    QueryData d;
+    const bool separate = use_fixed_ ? fixed_separate_ : hi <= static_cast<double>(phases_.separate_end);
+    const bool dock = use_fixed_ ? fixed_dock_ : lo >= static_cast<double>(phases_.dock_begin);
+    if (tr.body == 0) d.skip[0] = m_.base_cell;
+    if (tr.body == 3 && opt_.ignore_docking_cells) {
+      if (separate) d.skip[0] = m_.from_cell;
+      if (dock) d.skip[1] = m_.to_cell;
+    }
+    bool clear = true;
+    if (tr.body < kLinks) {
+      BoxPose b = link_box(p, tr.body);
+      b.pose = m_.base_frame * b.pose;
+      b.half = inflate(b.pose.linear(), b.half, delta, has_axis, axis);
+      clear = query_world(b, d);
+    } else {
+      const auto c = static_cast<std::size_t>(tr.body - kLinks);
+      const Eigen::Isometry3d pose = m_.base_frame * carried_pose(p, c);
+      clear = query_world(BoxPose{pose, inflate(pose.linear(), cube_half_, delta, has_axis, axis)}, d);
+      const Load& l = load_[c];
+      if (clear && l.mesh) {
+        // The mesh's local bounding box, inflated, finds the candidates; the mesh itself
+        // decides (a contact when it comes within delta).
+        l.mesh->setTransform(pose);
+        l.mesh->computeAABB();
+        d.exact = l.mesh.get();
+        d.exact_delta = delta;
+        BoxPose hull{pose * Eigen::Translation3d(l.hull_centre), l.hull_half + Eigen::Vector3d::Constant(delta)};
+        clear = query_world(hull, d);
+      }
+    }
+    if (!clear) last_hit_ = Hit{t, d.hit};
+    return clear;
+  }
+
+  bool boxes_meet(const BoxPose& a, const BoxPose& b) {
+    box_a_->side = 2 * a.half;
+    box_a_->computeLocalAABB();
+    box_b_->side = 2 * b.half;
+    box_b_->computeLocalAABB();
+    obj_a_->setTransform(a.pose);
+    obj_b_->setTransform(b.pose);
+    fcl::CollisionResultd r;
+    return fcl::collide(obj_a_.get(), obj_b_.get(), collision_request(), r) > 0;
+  }
+
+  // Body tr.body against link tr.frame, in that link's frame (which moves with joints up to
+  // tr.frame, so only the later joints move the body there).
+  bool check_self(const Track& tr, const ArmPose& p, double t, double delta, const Eigen::Isometry3d& to_frame,
+                  bool has_axis, const Eigen::Vector3d& axis) {
+    BoxPose fixed = link_box(p, tr.frame);
+    fixed.pose = to_frame * fixed.pose;
+    // Quick rejection by the moving body's bounding sphere against the fixed box.
+    Eigen::Vector3d centre;
+    double radius = 0;
+    if (tr.body < kLinks) {
+      const double len = geo_.L[static_cast<std::size_t>(tr.body)];
+      centre = to_frame * (p.link_frames[static_cast<std::size_t>(tr.body)] * Eigen::Vector3d(0, 0, 0.5 * len));
+      radius = geo_.link_radius[static_cast<std::size_t>(tr.body)];
+    } else {
+      const auto c = static_cast<std::size_t>(tr.body - kLinks);
+      centre = to_frame * carried_pose(p, c).translation();
+      radius = load_[c].radius;
+    }
+    const Eigen::Vector3d local = fixed.pose.inverse() * centre;
+    const double gap = (local.cwiseAbs() - fixed.half).cwiseMax(0.0).norm();
+    if (gap > radius + std::sqrt(3.0) * delta + 1e-9) return true;
+
+    bool meet = false;
+    if (tr.body < kLinks) {
+      BoxPose moving = link_box(p, tr.body);
+      moving.pose = to_frame * moving.pose;
+      moving.half = inflate(moving.pose.linear(), moving.half, delta, has_axis, axis);
+      meet = boxes_meet(fixed, moving);
+    } else {
+      const auto c = static_cast<std::size_t>(tr.body - kLinks);
+      const Eigen::Isometry3d pose = to_frame * carried_pose(p, c);
+      meet = boxes_meet(fixed, BoxPose{pose, inflate(pose.linear(), cube_half_, delta, has_axis, axis)});
+      const Load& l = load_[c];
+      if (!meet && l.mesh) {
+        box_a_->side = 2 * fixed.half;
+        box_a_->computeLocalAABB();
+        obj_a_->setTransform(fixed.pose);
+        l.mesh->setTransform(pose);
+        fcl::CollisionResultd r;
+        meet = fcl::collide(l.mesh.get(), obj_a_.get(), collision_request(), r) > 0;
+        if (!meet && delta > 0) {
+          fcl::DistanceResultd dr;
+          meet = fcl::distance(l.mesh.get(), obj_a_.get(), distance_request(), dr) <= delta;
+        }
+      }
+    }
+    if (meet) last_hit_ = Hit{t, kNoWorldCell};
+    return !meet;
+  }
+
+  Contact describe(const Track& tr, const Hit& h) const {
+    Contact c;
+    c.param = h.param;
+    c.row = static_cast<std::size_t>(std::floor(h.param));
+    const auto& t = m_.rows->t;
+    if (c.row + 1 < t.size()) {
+      const double f = h.param - static_cast<double>(c.row);
+      c.time = t[c.row] + f * (t[c.row + 1] - t[c.row]);
+    } else {
+      c.row = t.size() - 1;
+      c.time = t.back();
+    }
+    auto body_name = [&](int b) {
+      if (b < kLinks) return "link " + std::to_string(b + 1);
+      return "carried cell " + quoted(m_.load[static_cast<std::size_t>(b - kLinks)].id);
+    };
+    if (tr.frame < 0) {
+      c.kind = tr.body < kLinks ? Contact::Kind::link_cell : Contact::Kind::carried_cell;
+      c.cell = h.cell;
+      c.what = body_name(tr.body) + " meets cell " + quoted(world_.id(h.cell));
+    } else {
+      c.kind = tr.body < kLinks ? Contact::Kind::link_link : Contact::Kind::carried_link;
+      c.what = body_name(tr.body) + " meets link " + std::to_string(tr.frame + 1);
+    }
+    if (tr.body < kLinks) {
+      c.link = tr.frame < 0 ? tr.body + 1 : tr.frame + 1;
+      if (tr.frame >= 0) c.other_link = tr.body + 1;
+    } else {
+      c.carried = tr.body - kLinks;
+      if (tr.frame >= 0) c.link = tr.frame + 1;
+    }
+    if (tr.frame >= 0 && tr.body < kLinks)
+      c.what = "link " + std::to_string(tr.frame + 1) + " meets link " + std::to_string(tr.body + 1);
+    return c;
+  }
+};
+
+bool valid_motion(const ArmMotion& m) {
+  return m.arm && m.rows && !m.rows->q.empty() && m.rows->t.size() == m.rows->q.size();
+}
+
+}  // namespace
+
+MotionPhases motion_phases(const ArmMotion& motion) {
+  if (motion.phases) return *motion.phases;
+  MotionPhases ph;
+  if (!valid_motion(motion)) return ph;
+  const auto& q = motion.rows->q;
+  const std::size_t n = q.size();
+  const double reach = motion.arm->approach + 1e-6;
+  const Eigen::Vector3d first = forward_end(*motion.arm, q.front()).translation();
+  const Eigen::Vector3d last = forward_end(*motion.arm, q.back()).translation();
+  std::size_t s = 0;
+  while (s + 1 < n && (forward_end(*motion.arm, q[s + 1]).translation() - first).norm() <= reach) ++s;
+  std::size_t d = n - 1;
+  while (d > 0 && (forward_end(*motion.arm, q[d - 1]).translation() - last).norm() <= reach) --d;
+  ph.separate_end = s;
+  ph.dock_begin = d;
+  return ph;
+}
+
+std::array<double, 5> travel_bounds(const ArmModel& arm, const std::vector<CarriedCell>& load, const Joints& a,
+                                    const Joints& b) {
+  const Geometry g(arm, load);
+  std::array<double, 5> out{};
+  for (int body = 0; body < 5; ++body) {
+    const int last = body < kLinks ? body : 4;
+    for (int j = 0; j <= last; ++j) out[static_cast<std::size_t>(body)] += std::abs(b[j] - a[j]) * g.R[j][body];
+  }
+  return out;
+}
+
+SweepResult check_sweep(const CollisionWorld& world, const ArmMotion& motion, const SweepOptions& options) {
+  if (!valid_motion(motion)) {
+    SweepResult r;
+    r.contact = Contact{};
+    r.contact->what = "the motion has no rows";
+    return r;
+  }
+  try {
+    Sweeper s(world, motion, options);
+    return s.run();
+  } catch (const std::exception& e) {
+    SweepResult r;  // never called free on a failure
+    r.contact = Contact{};
+    r.contact->what = std::string("the collision check failed: ") + e.what();
+    return r;
+  }
+}
+
+std::optional<Contact> check_pose(const CollisionWorld& world, const ArmMotion& motion, const Joints& q,
+                                  bool separate, bool dock, const SweepOptions& options) {
+  if (!motion.arm) {
+    Contact c;
+    c.what = "no arm model";
+    return c;
+  }
+  static const JointTrajectory kOneRow{{0.0}, {Joints::Zero()}};
+  ArmMotion one = motion;
+  if (!one.rows || one.rows->q.empty()) one.rows = &kOneRow;
+  try {
+    Sweeper s(world, one, options);
+    return s.pose(q, separate, dock);
+  } catch (const std::exception& e) {
+    Contact c;
+    c.what = std::string("the collision check failed: ") + e.what();
+    return c;
+  }
+}
+
+// ---- clearance -----------------------------------------------------------------------
+
+namespace {
+
+struct NearData {
+  fcl::DistanceRequestd request = distance_request();
+  WorldCell skip = kNoWorldCell;
+  double best = kInf;
+  WorldCell nearest = kNoWorldCell;
+};
+
+bool on_near(FclObject* a, FclObject* b, void* data, double& dist) {
+  auto* d = static_cast<NearData*>(data);
+  FclObject* cell_obj = untag(a) != kNoWorldCell ? a : b;
+  FclObject* query = cell_obj == a ? b : a;
+  const WorldCell c = untag(cell_obj);
+  if (c == d->skip) {
+    dist = d->best;
+    return false;
+  }
+  fcl::DistanceResultd r;
+  double v = fcl::distance(query, cell_obj, d->request, r);
+  if (v < 0) v = 0;
+  if (v < d->best) {
+    d->best = v;
+    d->nearest = c;
+  }
+  dist = d->best;
+  return d->best <= 0;
+}
+
+}  // namespace
+
+Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion) {
+  Clearance out;
+  if (!valid_motion(motion)) return out;
+  const CollisionWorld::Impl& w = world.impl();
+  if (w.live_count == 0) return out;
+  try {
+    const MotionPhases ph = motion_phases(motion);
+    const std::size_t lo = std::min(ph.separate_end, ph.dock_begin), hi = std::max(ph.separate_end, ph.dock_begin);
+    const auto& q = motion.rows->q;
+    const Geometry geo(*motion.arm, motion.load);
+    const double hw = geo.hw, m = w.margin;
+    auto box = std::make_shared<fcl::Boxd>(1, 1, 1);
+    FclObject obj(box);
+    std::vector<std::shared_ptr<FclMesh>> keep;
+    std::vector<std::unique_ptr<FclObject>> meshes;
+    for (const CarriedCell& c : motion.load) {
+      if (!c.mesh) {
+        meshes.emplace_back();
+        continue;
+      }
+      auto bvh = w.cached_bvh(c.mesh.get());
+      if (!bvh) bvh = make_bvh(*c.mesh);
+      keep.push_back(bvh);
+      meshes.push_back(std::make_unique<FclObject>(bvh));
+    }
+    auto measure = [&](FclObject& o, WorldCell skip, WorldCell* nearest) {
+      o.computeAABB();
+      NearData d;
+      d.skip = skip;
+      w.manager->distance(&o, &d, on_near);
+      ++out.queries;
+      *nearest = d.nearest;
+      return d.best;
+    };
+    for (std::size_t r = lo; r <= hi; ++r) {
+      const ArmPose p = forward(*motion.arm, q[r]);
+      // The travel bound of half of each adjacent segment inside [lo, hi].
+      std::array<double, 5> half{};
+      if (r > lo) {
+        const auto b = travel_bounds(*motion.arm, motion.load, q[r - 1], q[r]);
+        for (std::size_t i = 0; i < 5; ++i) half[i] = std::max(half[i], 0.5 * b[i]);
+      }
+      if (r < hi) {
+        const auto b = travel_bounds(*motion.arm, motion.load, q[r], q[r + 1]);
+        for (std::size_t i = 0; i < 5; ++i) half[i] = std::max(half[i], 0.5 * b[i]);
+      }
+      auto note = [&](double d, double slack, WorldCell cell, int body) {
+        if (d < out.rows_min) {
+          out.rows_min = d;
+          out.row = r;
+          out.what = (body < kLinks ? "link " + std::to_string(body + 1)
+                                    : "carried cell '" + motion.load[static_cast<std::size_t>(body - kLinks)].id + "'") +
+                     " to cell '" + (cell == kNoWorldCell ? std::string() : world.id(cell)) + "'";
+        }
+        out.lower_bound = std::min(out.lower_bound, d - slack);
+      };
+      for (int k = 0; k < kLinks; ++k) {
+        const double len = geo.L[static_cast<std::size_t>(k)];
+        box->side = Eigen::Vector3d(2 * hw, 2 * hw, len);
+        box->computeLocalAABB();
+        obj.setTransform(motion.base_frame * p.link_frames[static_cast<std::size_t>(k)] *
+                         Eigen::Translation3d(0, 0, 0.5 * len));
+        WorldCell nearest = kNoWorldCell;
+        const double d = measure(obj, k == 0 ? motion.base_cell : kNoWorldCell, &nearest);
+        note(d, half[static_cast<std::size_t>(k)], nearest, k);
+      }
+      for (std::size_t c = 0; c < motion.load.size(); ++c) {
+        const Eigen::Isometry3d pose = motion.base_frame * p.end * motion.load[c].in_end;
+        const int name = kLinks + static_cast<int>(c);
+        box->side = Eigen::Vector3d::Constant(1.0 - 2 * m);
+        box->computeLocalAABB();
+        obj.setTransform(pose);
+        WorldCell nearest = kNoWorldCell;
+        note(measure(obj, kNoWorldCell, &nearest), half[4], nearest, name);
+        if (meshes[c]) {
+          meshes[c]->setTransform(pose);
+          note(measure(*meshes[c], kNoWorldCell, &nearest), half[4], nearest, name);
+        }
+      }
+    }
+  } catch (const std::exception&) {
+    out.rows_min = out.lower_bound = -kInf;  // unknown: never more clearance than there is
+    out.what = "the clearance query failed";
+  }
+  return out;
+}
+
+}  // namespace cellsat

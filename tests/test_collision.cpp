@@ -1,0 +1,655 @@
+// The collision layer (DESIGN §4, invariant 4): the world's broadphase and distances
+// against brute force, the known traps of sweeping an arm (pure translation, rolls past
+// π, grazing edges and corners, faces that only touch, a cell sliding into its slot),
+// and a seeded campaign of random motions over random lattices where the conservative
+// sweep must find every contact a dense sampling finds (zero misses), with its
+// false-positive rate measured.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <set>
+#include <vector>
+
+#include "cellsat/collision.hpp"
+#include "support/args.hpp"
+
+namespace {
+
+using namespace cellsat;
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
+const ArmModel kArm{};
+constexpr double kHalf = 0.5 - kCellMargin;  // a shrunk cell's half side
+
+// ---- independent geometry for the brute-force checks -------------------------------------
+
+// Separating-axis test of two oriented boxes (centre and axes `pose`, half extents):
+// the textbook 15 axes, written here so that FCL is checked against something else.
+bool obb_overlap(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eigen::Isometry3d& b,
+                 const Eigen::Vector3d& hb) {
+  const Eigen::Matrix3d A = a.linear(), B = b.linear();
+  const Eigen::Vector3d d = b.translation() - a.translation();
+  std::vector<Eigen::Vector3d> axes;
+  for (int i = 0; i < 3; ++i) {
+    axes.push_back(A.col(i));
+    axes.push_back(B.col(i));
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d c = A.col(i).cross(B.col(j));
+      if (c.norm() > 1e-9) axes.push_back(c.normalized());
+    }
+  }
+  for (const Eigen::Vector3d& u : axes) {
+    double ra = 0, rb = 0;
+    for (int i = 0; i < 3; ++i) {
+      ra += ha[i] * std::abs(A.col(i).dot(u));
+      rb += hb[i] * std::abs(B.col(i).dot(u));
+    }
+    if (std::abs(d.dot(u)) > ra + rb) return false;
+  }
+  return true;
+}
+
+// Distance between two axis-aligned boxes: exact, by the per-axis gaps.
+double aabb_distance(const Eigen::Vector3d& ca, const Eigen::Vector3d& ha, const Eigen::Vector3d& cb,
+                     const Eigen::Vector3d& hb) {
+  return ((ca - cb).cwiseAbs() - ha - hb).cwiseMax(0.0).norm();
+}
+
+Eigen::Isometry3d at(double x, double y, double z) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Eigen::Vector3d(x, y, z);
+  return t;
+}
+
+// A random connected lattice of `n` cells grown from the origin.
+std::vector<Vec3i> random_lattice(std::mt19937_64& rng, int n) {
+  std::vector<Vec3i> cells{{0, 0, 0}};
+  std::set<Vec3i> taken{{0, 0, 0}};
+  std::uniform_int_distribution<int> face(0, 5);
+  while (static_cast<int>(cells.size()) < n) {
+    const Vec3i from = cells[std::uniform_int_distribution<std::size_t>(0, cells.size() - 1)(rng)];
+    const Vec3i p = step(from, kDirs[static_cast<std::size_t>(face(rng))]);
+    if (taken.insert(p).second) cells.push_back(p);
+  }
+  return cells;
+}
+
+std::string name(std::size_t i) { return "c" + std::to_string(i); }
+
+// ---- the world ---------------------------------------------------------------------------
+
+// FINDINGS: FCL's default solver gives 3.162 for two unit boxes 4 apart; with GST_INDEP
+// (which every request of the layer sets) the distance is exact: 3 plus the margins.
+TEST(Collision, DistanceExactForUnitBoxesFourApart) {
+  CollisionWorld world;
+  world.add_cell("a", {0, 0, 0}, Rotation{});
+  WorldCell nearest = kNoWorldCell;
+  EXPECT_NEAR(world.distance_to_box(at(4, 0, 0), Eigen::Vector3d::Constant(0.5), &nearest), 3.0 + kCellMargin, 1e-9);
+  EXPECT_EQ(nearest, 0u);
+  EXPECT_NEAR(world.distance_to_box(at(4, 0, 0), Eigen::Vector3d::Constant(kHalf)), 3.0 + 2 * kCellMargin, 1e-9);
+  // Diagonal too: corner to corner.
+  EXPECT_NEAR(world.distance_to_box(at(4, 4, 4), Eigen::Vector3d::Constant(0.5)),
+              std::sqrt(3.0) * (3.0 + kCellMargin), 1e-9);
+}
+
+// Faces that only touch do not count: a unit box against a cell's face is 0.01 away.
+TEST(Collision, TouchingFacesAreNotContacts) {
+  CollisionWorld world;
+  world.add_cell("a", {0, 0, 0}, Rotation{});
+  EXPECT_TRUE(world.cells_meeting_box(at(1, 0, 0), Eigen::Vector3d::Constant(0.5)).empty());
+  EXPECT_NEAR(world.distance_to_box(at(1, 0, 0), Eigen::Vector3d::Constant(0.5)), kCellMargin, 1e-12);
+  EXPECT_TRUE(world.cells_meeting_box(at(0.995, 0, 0), Eigen::Vector3d::Constant(0.5)).empty());  // 0.005 apart
+  EXPECT_EQ(world.cells_meeting_box(at(0.985, 0, 0), Eigen::Vector3d::Constant(0.5)).size(), 1u);
+}
+
+// The broadphase finds exactly the cells a pairwise separating-axis test finds, over
+// random lattices and random boxes, also after cells are removed, added and moved one at
+// a time (the tree is updated incrementally, never rebuilt).
+TEST(Collision, BroadphaseMatchesPairwiseBruteForce) {
+  std::mt19937_64 rng(test_args::seed(11));
+  const int cases = test_args::cases(kSanitized ? 40 : 200);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int hits = 0;
+  for (int k = 0; k < cases; ++k) {
+    std::vector<Vec3i> cells = random_lattice(rng, 10 + k % 50);
+    CollisionWorld world;
+    std::vector<bool> live;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      world.add_cell(name(i), cells[i], Rotation::from_index(static_cast<int>(i % 24)));
+      live.push_back(true);
+    }
+    for (int round = 0; round < 6; ++round) {
+      // Change the world a little: remove, move or restore a cell.
+      const auto i = std::uniform_int_distribution<std::size_t>(0, cells.size() - 1)(rng);
+      const int what = std::uniform_int_distribution<int>(0, 2)(rng);
+      if (what == 0 && live[i]) {
+        ASSERT_TRUE(world.remove_cell(static_cast<WorldCell>(i)));
+        live[i] = false;
+      } else if (what == 1 && live[i]) {
+        cells[i] = Vec3i{cells[i].x + 7, cells[i].y - 3, cells[i].z + 1};
+        ASSERT_TRUE(world.move_cell(static_cast<WorldCell>(i), cells[i], Rotation{}));
+      } else if (!live[i]) {
+        ASSERT_TRUE(world.restore_cell(static_cast<WorldCell>(i), cells[i], Rotation{}));
+        live[i] = true;
+      }
+      ASSERT_EQ(world.size(), static_cast<std::size_t>(std::count(live.begin(), live.end(), true)));
+      for (int q = 0; q < 20; ++q) {
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        pose.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+        const Vec3i c = cells[std::uniform_int_distribution<std::size_t>(0, cells.size() - 1)(rng)];
+        pose.translation() = c.cast() + 1.5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+        const Eigen::Vector3d half(0.05 + 0.6 * std::abs(u(rng)), 0.05 + 0.6 * std::abs(u(rng)),
+                                   0.05 + 1.2 * std::abs(u(rng)));
+        std::vector<WorldCell> want;
+        for (std::size_t j = 0; j < cells.size(); ++j)
+          if (live[j] && obb_overlap(pose, half, at(cells[j].x, cells[j].y, cells[j].z), Eigen::Vector3d::Constant(kHalf)))
+            want.push_back(static_cast<WorldCell>(j));
+        EXPECT_EQ(world.cells_meeting_box(pose, half), want) << "case " << k << " round " << round;
+        hits += !want.empty();
+      }
+    }
+  }
+  EXPECT_GT(hits, cases);  // the queries do meet cells
+}
+
+// Distances against brute force: axis-aligned query boxes, whose distance to a cell is the
+// norm of the per-axis gaps (exact), over random lattices.
+TEST(Collision, DistanceMatchesBruteForce) {
+  std::mt19937_64 rng(test_args::seed(12));
+  const int cases = test_args::cases(kSanitized ? 20 : 100);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < cases; ++k) {
+    const std::vector<Vec3i> cells = random_lattice(rng, 5 + k % 40);
+    CollisionWorld world;
+    for (std::size_t i = 0; i < cells.size(); ++i) world.add_cell(name(i), cells[i], Rotation{});
+    for (int q = 0; q < 20; ++q) {
+      const Eigen::Vector3d c = cells[0].cast() + 4.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      const Eigen::Vector3d half(0.05 + 0.5 * std::abs(u(rng)), 0.05 + 0.5 * std::abs(u(rng)), 0.05 + std::abs(u(rng)));
+      double want = std::numeric_limits<double>::infinity();
+      for (const Vec3i& p : cells) want = std::min(want, aabb_distance(c, half, p.cast(), Eigen::Vector3d::Constant(kHalf)));
+      const Eigen::Isometry3d pose = at(c.x(), c.y(), c.z());
+      EXPECT_NEAR(world.distance_to_box(pose, half), want, 1e-7) << "case " << k;
+    }
+  }
+}
+
+// ---- motions -------------------------------------------------------------------------------
+
+JointTrajectory rows_through(const std::vector<Joints>& q) {
+  JointTrajectory tr;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    tr.t.push_back(0.1 * static_cast<double>(i));
+    tr.q.push_back(q[i]);
+  }
+  return tr;
+}
+
+Joints joints(double a, double b, double c, double d, double e) { return (Joints() << a, b, c, d, e).finished(); }
+
+// The dense brute force: `per_segment` samples of each segment of the joint-linear
+// interpolation (both ends included), each an un-inflated boolean check of the pose.
+// Returns the fractional row index of the first contact, or -1.
+double dense_first_contact(const CollisionWorld& world, const ArmMotion& m, int per_segment,
+                           std::string* what = nullptr) {
+  const auto& q = m.rows->q;
+  for (std::size_t r = 0; r + 1 < q.size(); ++r)
+    for (int s = 0; s <= per_segment; ++s) {
+      if (s == per_segment && r + 2 < q.size()) continue;  // the next segment's first sample
+      const double f = double(s) / per_segment;
+      if (auto c = check_pose(world, m, q[r] + f * (q[r + 1] - q[r]))) {
+        if (what) *what = c->what;
+        return static_cast<double>(r) + f;
+      }
+    }
+  if (q.size() == 1 && check_pose(world, m, q[0])) return 0;
+  return -1;
+}
+
+ArmMotion motion_of(const JointTrajectory& tr, const Eigen::Isometry3d& base, std::vector<CarriedCell> load = {}) {
+  ArmMotion m;
+  m.arm = &kArm;
+  m.base_frame = base;
+  m.rows = &tr;
+  m.load = std::move(load);
+  return m;
+}
+
+CarriedCell held(const std::string& id, Eigen::Vector3d centre_in_end = Eigen::Vector3d(0, 0, 0.5),
+                 std::shared_ptr<const TriangleMesh> mesh = {}) {
+  CarriedCell c;
+  c.id = id;
+  c.in_end = at(centre_in_end.x(), centre_in_end.y(), centre_in_end.z());
+  c.mesh = std::move(mesh);
+  return c;
+}
+
+// Grazing an edge: θ2 alone swings links 2-4 (straight, 4.0 from J2) past a cell's edge
+// that lies parallel to the pitch axis at radius R + g from it, R the radius of the tip
+// box's far corners. The sweep's nearest approach is exactly g, between two rows 70°
+// apart. g = +0.002: free (and the bisection must get there); g = -0.002: a contact.
+// The corner variant puts the cell's corner, not the middle of its edge, on the arc.
+void graze(double g, double x_shift, bool expect_contact) {
+  const double R = std::hypot(4.0, 0.2);
+  CollisionWorld world;
+  world.add_cell("e", {0, 0, 0}, Rotation{});
+  // The cell's edge at y = z = -kHalf; J2 on the 45° diagonal below it.
+  const double off = (R + g) / std::sqrt(2.0);
+  const Eigen::Vector3d j2(x_shift, -kHalf - off, -kHalf - off);
+  const Eigen::Isometry3d base = at(j2.x(), j2.y(), j2.z() - kArm.link_lengths[0]);
+  // Link direction after Rx(θ2) is (0, -sin θ2, cos θ2): towards +y+z at θ2 = -45°.
+  const JointTrajectory tr = rows_through({joints(0, deg(-80), 0, 0, 0), joints(0, deg(-10), 0, 0, 0)});
+  const ArmMotion m = motion_of(tr, base);
+  const SweepResult r = check_sweep(world, m);
+  EXPECT_EQ(!r.free(), expect_contact) << (r.contact ? r.contact->what : "free") << " g = " << g;
+  EXPECT_EQ(dense_first_contact(world, m, 20000) >= 0, expect_contact) << "the dense check disagrees: g = " << g;
+  if (r.contact) {
+    EXPECT_EQ(r.contact->what, "link 4 meets cell 'e'");
+  }
+}
+
+TEST(Collision, TrapGrazingAnEdge) {
+  graze(+0.002, 0.0, false);
+  graze(-0.002, 0.0, true);
+}
+
+TEST(Collision, TrapGrazingACorner) {
+  // The cell spans x in [-0.49, 0.49]; the links x in [shift - 0.2, shift + 0.2]: the
+  // cell's corner edge ends inside the swept width.
+  graze(+0.002, 0.6, false);
+  graze(-0.002, 0.6, true);
+}
+
+// A roll of more than 180°: θ1 from -150° to +150° goes the long way, through 0, as the
+// joint-linear interpolation does (a screw motion between the end poses would take the
+// short way, through 180°, and miss it). A cell at the θ1 = 0 side is hit between two
+// rows; a cell on the 180° side is not.
+TEST(Collision, TrapRollPastPi) {
+  // Links 2-4 horizontal along -y at θ1 = 0 (θ2 = 90°), 1.0 above the base.
+  const JointTrajectory tr = rows_through({joints(deg(-150), deg(90), 0, 0, 0), joints(deg(150), deg(90), 0, 0, 0)});
+  {
+    CollisionWorld world;
+    world.add_cell("near0", {0, -3, 1}, Rotation{});
+    const ArmMotion m = motion_of(tr, Eigen::Isometry3d::Identity());
+    EXPECT_FALSE(check_pose(world, m, tr.q[0]));
+    EXPECT_FALSE(check_pose(world, m, tr.q[1]));
+    EXPECT_GE(dense_first_contact(world, m, 2000), 0.0);
+    const SweepResult r = check_sweep(world, m);
+    ASSERT_FALSE(r.free());
+    EXPECT_NEAR(r.contact->param, 0.5, 0.1);  // near θ1 = 0
+  }
+  {
+    CollisionWorld world;
+    world.add_cell("near180", {0, 3, 1}, Rotation{});  // in the 20° the motion does not sweep
+    const ArmMotion m = motion_of(tr, Eigen::Isometry3d::Identity());
+    EXPECT_LT(dense_first_contact(world, m, 2000), 0.0);
+    EXPECT_TRUE(check_sweep(world, m).free());
+  }
+  // θ5 past π with a group whose second cell sits off the z_E axis (and higher, so that
+  // only it can reach the obstacles): it sweeps a circle around the end the long way.
+  {
+    const JointTrajectory tr5 = rows_through({joints(0, 0, 0, 0, deg(-170)), joints(0, 0, 0, 0, deg(170))});
+    // E at (0, 0, 5) pointing up (z_E = +z); the group: (0, 0, 0.5) and (1, 0, 1.5) in E.
+    const std::vector<CarriedCell> group{held("g0"), held("g1", {1, 0, 1.5})};
+    CollisionWorld side;
+    side.add_cell("side", {-1, 0, 7}, Rotation{});  // where the far cell is at θ5 = ±π
+    EXPECT_TRUE(check_pose(side, motion_of(tr5, Eigen::Isometry3d::Identity(), group), tr5.q[0]));
+    CollisionWorld front;
+    front.add_cell("front", {1, 0, 7}, Rotation{});  // where it is at θ5 = 0
+    const ArmMotion mf = motion_of(tr5, Eigen::Isometry3d::Identity(), group);
+    EXPECT_FALSE(check_pose(front, mf, tr5.q[0]));
+    EXPECT_FALSE(check_pose(front, mf, tr5.q[1]));
+    const double dense = dense_first_contact(front, mf, 2000);
+    EXPECT_GT(dense, 0.0);
+    EXPECT_LT(dense, 0.5);  // before θ5 = 0, on the way through it
+    const SweepResult r = check_sweep(front, mf);
+    ASSERT_FALSE(r.free());
+    EXPECT_EQ(r.contact->what, "carried cell 'g1' meets cell 'front'");
+    EXPECT_NEAR(r.contact->param, dense, 0.01);
+  }
+}
+
+// Rows along a straight line of the end E (orientation fixed) by the library's IK, the
+// solution nearest the previous row each time.
+std::vector<Joints> straight_line(const Eigen::Isometry3d& from, const Eigen::Vector3d& to, int rows) {
+  std::vector<Joints> out;
+  for (int i = 0; i <= rows; ++i) {
+    Eigen::Isometry3d e = from;
+    e.translation() = from.translation() + (to - from.translation()) * (double(i) / rows);
+    const IkSolutions s = inverse(kArm, e, 1e-7);
+    EXPECT_GT(s.count, 0) << "row " << i << " unreachable";
+    if (s.count == 0) return out;
+    Joints best = s.q[0];
+    for (const Joints& q : s) {
+      if (out.empty() ? forward(kArm, q).points[2].z() > forward(kArm, best).points[2].z()  // elbow up
+                      : (q - out.back()).norm() < (best - out.back()).norm())
+        best = q;
+    }
+    out.push_back(best);
+  }
+  return out;
+}
+
+// A carried cell sliding down into its slot between two neighbours (the dock phase): the
+// shrunk cells are 0.02 apart all the way, so no contact; shifted sideways by 0.025 the
+// payload overlaps a neighbour by 0.005 and it is a contact.
+void slide(double shift, bool expect_contact) {
+  CollisionWorld world;
+  for (int x = 0; x <= 3; ++x) world.add_cell("b" + std::to_string(x), {x, 0, 0}, Rotation{});
+  world.add_cell("left", {1, 0, 1}, Rotation{});
+  world.add_cell("right", {3, 0, 1}, Rotation{});
+  const Eigen::Isometry3d B = site_frame({0, 0, 0}, Dir::pz);
+  // E held on the payload's top face: z_E = -z, payload centre at E + 0.5 z_E.
+  Eigen::Isometry3d end = Eigen::Isometry3d::Identity();
+  end.linear() = Rotation::from_axes(Dir::nz, Dir::px)->matrix();
+  end.translation() = B.inverse() * Eigen::Vector3d(2 + shift, 0, 1.7);
+  const JointTrajectory tr = rows_through(straight_line(end, B.inverse() * Eigen::Vector3d(2 + shift, 0, 1.5), 10));
+  ArmMotion m = motion_of(tr, B, {held("p")});
+  m.base_cell = 0;
+  const SweepResult r = check_sweep(world, m);
+  EXPECT_EQ(!r.free(), expect_contact) << (r.contact ? r.contact->what : "free") << " shift " << shift;
+  EXPECT_EQ(dense_first_contact(world, m, 200) >= 0, expect_contact);
+  if (r.contact) {
+    EXPECT_EQ(r.contact->what, "carried cell 'p' meets cell 'right'");
+  }
+}
+
+TEST(Collision, TrapCellSlidingIntoPlace) {
+  slide(0.0, false);
+  slide(0.025, true);
+}
+
+// Pure translation of a carried cell (the screw-motion trap of FCL's continuous
+// collision): the held cell translates along y past a wall, by IK rows along the line, and
+// the same with only the first and last rows. It touches nothing at those two rows.
+TEST(Collision, TrapPureTranslationOfACarriedCell) {
+  const Eigen::Isometry3d B = site_frame({0, 0, 0}, Dir::pz);
+  Eigen::Isometry3d end = Eigen::Isometry3d::Identity();
+  end.linear() = Rotation::from_axes(Dir::nz, Dir::px)->matrix();
+  end.translation() = B.inverse() * Eigen::Vector3d(1.5, -1.1, 1.2);
+  const std::vector<Joints> line = straight_line(end, B.inverse() * Eigen::Vector3d(1.5, 1.1, 1.2), 64);
+  ASSERT_EQ(line.size(), 65u);
+  const JointTrajectory sparse = rows_through({line.front(), line.back()});
+  const JointTrajectory dense = rows_through(line);
+  CollisionWorld world;
+  world.add_cell("base", {0, 0, 0}, Rotation{});
+  world.add_cell("wall", {2, 0, 0}, Rotation{});  // the payload (x in [1.01, 1.99], z in [0.21, 1.19]) passes it
+  for (const JointTrajectory* tr : {&sparse, &dense}) {
+    ArmMotion m = motion_of(*tr, B, {held("p")});
+    m.base_cell = 0;
+    EXPECT_FALSE(check_pose(world, m, tr->q.front()));
+    EXPECT_FALSE(check_pose(world, m, tr->q.back()));
+    EXPECT_GE(dense_first_contact(world, m, 4000 / static_cast<int>(tr->q.size())), 0.0);
+    const SweepResult r = check_sweep(world, m);
+    ASSERT_FALSE(r.free()) << tr->q.size() << " rows";
+    EXPECT_EQ(r.contact->what, "carried cell 'p' meets cell 'wall'");
+  }
+}
+
+// Faces that only touch: link 2 lying flat on top of a row of cells (its bottom face on
+// their top faces) and turning about θ1 is no contact; 0.015 lower it overlaps the shrunk
+// cells by 0.005 and is one.
+TEST(Collision, TrapFacesThatOnlyTouch) {
+  for (double drop : {0.0, 0.015}) {
+    CollisionWorld world;
+    for (int y = -4; y <= 4; ++y)
+      for (int x = -4; x <= 4; ++x)
+        if (std::hypot(x, y) > 1.2) world.add_cell("f" + std::to_string(x) + "_" + std::to_string(y), {x, y, 0}, Rotation{});
+    // No cell near link 1; links 2-4 horizontal at θ2 = 90°, their bottom faces 1.0 - 0.2
+    // above the base frame: on the cells' top faces (z = 0.5).
+    const Eigen::Isometry3d base = at(0, 0, 0.5 + 0.2 - 1.0 - drop);
+    const JointTrajectory tr = rows_through({joints(0, deg(90), 0, 0, 0), joints(deg(20), deg(90), 0, 0, 0)});
+    const ArmMotion m = motion_of(tr, base);
+    const SweepResult r = check_sweep(world, m);
+    EXPECT_EQ(r.free(), drop == 0.0) << (r.contact ? r.contact->what : "free");
+    EXPECT_EQ(dense_first_contact(world, m, 400) < 0, drop == 0.0);
+  }
+}
+
+// Self collisions: link 4 folded back onto link 1 meets it; a straight arm has none; a
+// carried cell meeting link 2 when the arm folds; the payload is never in contact with
+// link 4 (they meet only at the grip face, 0.01 apart), whatever θ5 does.
+TEST(Collision, SelfCollisions) {
+  CollisionWorld world;
+  const JointTrajectory fold = rows_through({joints(0, 0, 0, 0, 0), joints(0, 0, deg(150), deg(150), 0)});
+  const ArmMotion m = motion_of(fold, Eigen::Isometry3d::Identity());
+  EXPECT_FALSE(check_pose(world, m, fold.q[0]));
+  const SweepResult r = check_sweep(world, m);
+  ASSERT_FALSE(r.free());
+  EXPECT_EQ(r.contact->kind, Contact::Kind::link_link);
+  EXPECT_GE(dense_first_contact(world, m, 2000), 0.0);
+  const JointTrajectory spin = rows_through({joints(0, deg(30), deg(40), 0, -3.1), joints(0, deg(30), deg(40), 0, 3.1)});
+  EXPECT_TRUE(check_sweep(world, motion_of(spin, Eigen::Isometry3d::Identity(), {held("p")})).free());
+}
+
+// ---- the campaigns -------------------------------------------------------------------------
+
+// The largest displacement of a link-box corner or a carried-cube corner between two joint
+// vectors (exact for rigid convex bodies: displacement is convex in the point).
+double max_travel(const Joints& a, const Joints& b, const std::vector<CarriedCell>& load) {
+  const ArmPose pa = forward(kArm, a), pb = forward(kArm, b);
+  double worst = 0;
+  for (int k = 0; k < 4; ++k) {
+    const auto ca = link_corners(kArm, pa, k), cb = link_corners(kArm, pb, k);
+    for (std::size_t i = 0; i < 8; ++i) worst = std::max(worst, (ca[i] - cb[i]).norm());
+  }
+  for (const CarriedCell& c : load)
+    for (double x : {-0.5, 0.5})
+      for (double y : {-0.5, 0.5})
+        for (double z : {-0.5, 0.5}) {
+          const Eigen::Vector3d v(x, y, z);
+          worst = std::max(worst, ((pa.end * c.in_end) * v - (pb.end * c.in_end) * v).norm());
+        }
+  return worst;
+}
+
+struct Campaign {
+  int motions = 0, contacts = 0, misses = 0, late = 0, false_positives = 0, free_dense = 0;
+  std::size_t checks = 0, rows = 0;
+};
+
+// One random motion over a random lattice: a base site on the lattice (its front position
+// empty), a random start, a random joint step of up to `span` rad a joint, sometimes a
+// payload of one or two cells, sometimes with a thruster's nozzle, some cells with
+// nozzles. `dense_rows`: rows as a plan has them (no point moves more than 0.05 between
+// rows); else 1 to 4 long segments. The dense check samples each segment `per_segment`
+// times; every contact it finds must be found by check_sweep.
+void random_motion(std::mt19937_64& rng, const std::shared_ptr<const TriangleMesh>& nozzle, bool dense_rows,
+                   double span, int per_segment, int k, Campaign& c) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const std::vector<Vec3i> cells = random_lattice(rng, 6 + static_cast<int>(u(rng) * 40));
+  CollisionWorld world;
+  world.cache_mesh(nozzle);
+  std::set<Vec3i> taken(cells.begin(), cells.end());
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    world.add_cell(name(i), cells[i], Rotation::from_index(static_cast<int>(rng() % 24)), u(rng) < 0.15 ? nozzle : nullptr);
+  std::size_t bi = 0;
+  Dir face = Dir::pz;
+  for (int tries = 0; tries < 100; ++tries) {
+    bi = static_cast<std::size_t>(rng() % cells.size());
+    face = kDirs[static_cast<std::size_t>(rng() % 6)];
+    if (!taken.count(step(cells[bi], face))) break;
+  }
+  std::vector<CarriedCell> load;
+  const double lp = u(rng);
+  if (lp < 0.45) load.push_back(held("p0", {0, 0, 0.5}, u(rng) < 0.3 ? nozzle : nullptr));
+  if (lp < 0.15) load.push_back(held("p1", {1, 0, u(rng) < 0.5 ? 1.5 : 0.5}));
+  Joints a, b;
+  for (int j = 0; j < 5; ++j) {
+    a[j] = kArm.lower[j] + u(rng) * (kArm.upper[j] - kArm.lower[j]);
+    b[j] = std::clamp(a[j] + span * (2 * u(rng) - 1), kArm.lower[j], kArm.upper[j]);
+  }
+  int segments = 1 + static_cast<int>(u(rng) * 4);
+  if (dense_rows)
+    while (max_travel(a, a + (b - a) / segments, load) > 0.05) segments = segments * 3 / 2 + 1;
+  std::vector<Joints> q;
+  for (int s = 0; s <= segments; ++s) q.push_back(a + (b - a) * (double(s) / segments));
+  const JointTrajectory tr = rows_through(q);
+  ArmMotion m = motion_of(tr, site_frame(cells[bi], face), load);
+  m.base_cell = static_cast<WorldCell>(bi);
+
+  const SweepResult r = check_sweep(world, m);
+  const double dense = dense_first_contact(world, m, per_segment);
+  ++c.motions;
+  c.checks += r.checks;
+  c.rows += q.size();
+  if (dense >= 0) {
+    ++c.contacts;
+    if (r.free()) {
+      ++c.misses;
+      ADD_FAILURE() << "case " << k << ": the dense check finds a contact at row " << dense
+                    << " that check_sweep misses";
+    } else if (r.contact->row > static_cast<std::size_t>(dense) + 1) {
+      ++c.late;
+      ADD_FAILURE() << "case " << k << ": the first contact is reported at row " << r.contact->row
+                    << ", the dense check finds one at " << dense;
+    }
+  } else {
+    ++c.free_dense;
+    if (!r.free()) ++c.false_positives;
+  }
+}
+
+void report(const char* what, const Campaign& c) {
+  std::printf("[ campaign ] %s: %d motions (%.1f rows each), %d with a dense contact, %d misses; %d of %d "
+              "dense-free motions reported in contact (false-positive rate %.2f%%); %.1f checks a motion\n",
+              what, c.motions, c.motions ? double(c.rows) / c.motions : 0.0, c.contacts, c.misses,
+              c.false_positives, c.free_dense, c.free_dense ? 100.0 * c.false_positives / c.free_dense : 0.0,
+              c.motions ? double(c.checks) / c.motions : 0.0);
+}
+
+// Rows as plans have them, the dense check 20 times finer than the rows: zero misses.
+TEST(Collision, SweepNeverMissesADenseContact) {
+  std::mt19937_64 rng(test_args::seed(2024));
+  const int cases = test_args::cases(kSanitized ? 500 : 2000);
+  const auto nozzle = std::make_shared<const TriangleMesh>(thruster_mesh());
+  Campaign c;
+  for (int k = 0; k < cases; ++k) random_motion(rng, nozzle, true, 0.5, 20, k, c);
+  report("dense rows, 20 samples a segment", c);
+  EXPECT_EQ(c.misses, 0);
+  EXPECT_EQ(c.late, 0);
+  EXPECT_GT(c.contacts, cases / 10);  // the campaign does exercise contacts
+  EXPECT_GT(c.free_dense, cases / 10);
+}
+
+// Sparse rows (1 to 4 segments of up to 1.2 rad a joint), so the bisection does the work,
+// against 400 samples a segment: zero misses.
+TEST(Collision, SweepNeverMissesADenseContactOnSparseRows) {
+  std::mt19937_64 rng(test_args::seed(4048));
+  const int cases = test_args::cases(kSanitized ? 100 : 400);
+  const auto nozzle = std::make_shared<const TriangleMesh>(thruster_mesh());
+  Campaign c;
+  for (int k = 0; k < cases; ++k) random_motion(rng, nozzle, false, 1.2, 400, k, c);
+  report("sparse rows, 400 samples a segment", c);
+  EXPECT_EQ(c.misses, 0);
+  EXPECT_GT(c.contacts, cases / 10);
+}
+
+// ---- clearance -------------------------------------------------------------------------------
+
+// The clearance over the transfer rows against brute force: rows whose joints are
+// multiples of 90° keep every link box axis-aligned, so each body's distance to each cell
+// is exact by the per-axis gaps; the least over rows and bodies (link 1 not against the
+// base cell) must match, and the lower bound must not exceed it.
+TEST(Collision, ClearanceMatchesBruteForce) {
+  std::mt19937_64 rng(test_args::seed(31));
+  const int cases = test_args::cases(kSanitized ? 20 : 100);
+  const double hw = 0.5 * kArm.link_width;
+  int compared = 0;
+  for (int k = 0; k < cases; ++k) {
+    const std::vector<Vec3i> cells = random_lattice(rng, 6 + k % 30);
+    std::set<Vec3i> taken(cells.begin(), cells.end());
+    CollisionWorld world;
+    for (std::size_t i = 0; i < cells.size(); ++i) world.add_cell(name(i), cells[i], Rotation{});
+    std::size_t bi = 0;
+    Dir face = Dir::pz;
+    for (int tries = 0; tries < 100; ++tries) {
+      bi = static_cast<std::size_t>(rng() % cells.size());
+      face = kDirs[static_cast<std::size_t>(rng() % 6)];
+      if (!taken.count(step(cells[bi], face))) break;
+    }
+    std::vector<Joints> q;
+    const int rows = 3 + k % 4;
+    for (int r = 0; r < rows; ++r) {
+      Joints j;
+      for (int i = 0; i < 5; ++i) j[i] = deg(90.0 * (static_cast<int>(rng() % 3) - 1));
+      q.push_back(j);
+    }
+    const JointTrajectory tr = rows_through(q);
+    const bool carry = k % 2 == 1;
+    ArmMotion m = motion_of(tr, site_frame(cells[bi], face), carry ? std::vector<CarriedCell>{held("p")} : std::vector<CarriedCell>{});
+    m.base_cell = static_cast<WorldCell>(bi);
+    m.phases = MotionPhases{0, q.size() - 1};
+    const Clearance cl = motion_clearance(world, m);
+    double want = std::numeric_limits<double>::infinity();
+    for (const Joints& row : q) {
+      const ArmPose p = forward(kArm, row);
+      for (int l = 0; l < 4; ++l) {
+        const auto corners = link_corners(kArm, p, l);
+        Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+        for (const auto& cr : corners) {
+          const Eigen::Vector3d w = m.base_frame * cr;
+          lo = lo.cwiseMin(w);
+          hi = hi.cwiseMax(w);
+        }
+        for (std::size_t i = 0; i < cells.size(); ++i) {
+          if (l == 0 && i == bi) continue;
+          want = std::min(want, aabb_distance(0.5 * (lo + hi), 0.5 * (hi - lo), cells[i].cast(), Eigen::Vector3d::Constant(kHalf)));
+        }
+      }
+      if (carry) {
+        const Eigen::Vector3d centre = m.base_frame * (p.end * Eigen::Vector3d(0, 0, 0.5));
+        for (const Vec3i& cell : cells)
+          want = std::min(want, aabb_distance(centre, Eigen::Vector3d::Constant(kHalf), cell.cast(), Eigen::Vector3d::Constant(kHalf)));
+      }
+    }
+    (void)hw;
+    EXPECT_NEAR(cl.rows_min, want, 1e-7) << "case " << k << ": " << cl.what;
+    EXPECT_LE(cl.lower_bound, cl.rows_min + 1e-12);
+    ++compared;
+  }
+  EXPECT_EQ(compared, cases);
+}
+
+// Clearance is taken outside the separate and dock phases only, and those phases are
+// detected from the rows: the first and the last rows within 0.2 of the end's first and
+// last positions.
+TEST(Collision, ClearanceSkipsSeparateAndDock) {
+  CollisionWorld world;
+  for (int x = 0; x <= 3; ++x) world.add_cell("b" + std::to_string(x), {x, 0, 0}, Rotation{});
+  const Eigen::Isometry3d B = site_frame({0, 0, 0}, Dir::pz);
+  Eigen::Isometry3d end = Eigen::Isometry3d::Identity();
+  end.linear() = Rotation::from_axes(Dir::nz, Dir::px)->matrix();
+  end.translation() = B.inverse() * Eigen::Vector3d(2, 0, 0.5);
+  std::vector<Joints> q = straight_line(end, B.inverse() * Eigen::Vector3d(2, 0, 0.7), 4);  // separate
+  Eigen::Isometry3d up = end;
+  up.translation() = B.inverse() * Eigen::Vector3d(2, 0, 0.7);
+  const std::vector<Joints> transfer = straight_line(up, B.inverse() * Eigen::Vector3d(2, 0, 1.6), 18);
+  q.insert(q.end(), transfer.begin() + 1, transfer.end());
+  const JointTrajectory tr = rows_through(q);
+  ArmMotion m = motion_of(tr, B);
+  m.base_cell = 0;
+  const MotionPhases ph = motion_phases(m);
+  EXPECT_EQ(ph.separate_end, 4u);
+  EXPECT_EQ(ph.dock_begin, 18u);  // the last 0.2 of the rise, as a dock phase would be
+  const Clearance cl = motion_clearance(world, m);
+  // At the end of the separate phase the end face is 0.2 above b2's top face.
+  EXPECT_NEAR(cl.rows_min, 0.2 + kCellMargin, 1e-7) << cl.what;
+  EXPECT_EQ(cl.row, 4u);
+  EXPECT_EQ(cl.what, "link 4 to cell 'b2'");
+}
+
+}  // namespace
