@@ -419,6 +419,58 @@ TEST(Reach, OperatingConditionCountsAreTheDocumented) {
   int head_on = 0;
   for (const OperatingCondition& c : operating_conditions(arm, true)) head_on += c.head_on;
   EXPECT_EQ(head_on, 18);
+  // In the plane of the paper's side views: an image of the target lies in the x-z plane
+  // of B (y = 0, face not ±y).
+  const auto in_plane = [](const RelativeSite& t) {
+    for (const Sym& g : d4()) {
+      const RelativeSite u = apply(g, t);
+      if (u.cell.y == 0 && axis_of(u.face) != 1) return true;
+    }
+    return false;
+  };
+  for (bool carrying : {false, true}) {
+    int n = 0;
+    for (const OperatingCondition& c : operating_conditions(arm, carrying)) n += in_plane(c.target);
+    EXPECT_EQ(n, carrying ? 44 : 30);
+  }
+}
+
+// The census of docs/kinematics.md §5: per family, its pictures (instance-free targets up
+// to the symmetries that map the family onto itself: all 8 for flat, y -> -y for the
+// others, whose feature runs along x_B) and their orbits under all 8, before the
+// first-occurrence rule removes the repeats of earlier families.
+TEST(Reach, GeometryCensusIsTheDocumented) {
+  const int r = table().radius();
+  const Sym mirror_y{1, 0, 0, -1};
+  std::map<std::string, std::pair<int, int>> crawl, carry;
+  for (bool carrying : {false, true})
+    for (const std::string& family : kFamilies) {
+      std::set<Key> pictures, orbits;
+      for (const Geo& g : instances_of(family, r))
+        for (int z = -r; z <= r; ++z)
+          for (int y = -r; y <= r; ++y)
+            for (int x = -r; x <= r; ++x)
+              for (Dir face : kDirs) {
+                const RelativeSite t{{x, y, z}, face};
+                if (!valid_target(g, t, carrying)) continue;
+                orbits.insert(orbit_of(t));
+                pictures.insert(family == "flat" ? orbit_of(t) : std::max(key_of(t), key_of(apply(mirror_y, t))));
+              }
+      (carrying ? carry : crawl)[family] = {static_cast<int>(pictures.size()), static_cast<int>(orbits.size())};
+    }
+  using C = std::map<std::string, std::pair<int, int>>;
+  EXPECT_EQ(crawl, (C{{"flat", {6, 6}},
+                      {"convex edge", {20, 9}},
+                      {"concave corner", {28, 17}},
+                      {"step up", {39, 26}},
+                      {"step down", {31, 18}},
+                      {"gap", {25, 14}}}));
+  EXPECT_EQ(carry, (C{{"flat", {8, 8}},
+                      {"convex edge", {42, 24}},
+                      {"concave corner", {85, 45}},
+                      {"step up", {87, 45}},
+                      {"step down", {47, 29}},
+                      {"gap", {47, 29}}}));
 }
 
 // The screens on cases worked out by hand. The flat surface is clear: the arm stays above
