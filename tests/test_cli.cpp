@@ -146,7 +146,9 @@ TEST_F(Cli, VerifyValidInvalidAndMalformed) {
                  make_cell("c2", "power", {2, 0, 0}), make_cell("t3", "thruster", {3, 0, 0}, Rotation::from_z(Dir::ny))},
                 std::array<Site, 2>{Site{"c1", Dir::pz}, Site{"t3", Dir::pz}});
   plan_builder::PlanBuilder b(initial);
-  b.carry(Site{"c1", Dir::pz}, {"t3"}, {0, 0, 1}, *Rotation::from_axes(Dir::pz, Dir::nx));
+  // The end rises 1.0 before the transfer (t3 clears c2) and t3 lands with its grip face
+  // on top: the verifier checks collisions.
+  b.lift(0.8).carry(Site{"c1", Dir::pz}, {"t3"}, {0, 0, 1}, *Rotation::from_axes(Dir::py, Dir::pz));
   write("initial.yaml", config_yaml(initial));
   Configuration expected = plan_builder::expected_from(b.body(), Placement{}, false);
   write("expected.yaml", config_yaml(expected));

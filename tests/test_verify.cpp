@@ -25,10 +25,12 @@ Configuration line_body(std::array<Site, 2> arm) {
                    arm);
 }
 
-// Where the carry puts t3: on top of c0, nozzle up, its grip face (local +x, which the
-// moving end holds at world +z before the move) turned to -x.
+// Where the carry puts t3: on top of c0, turned half a turn about z (nozzle +y), its grip
+// face (local +x, which the moving end holds at world +z before the move) still on top.
+// (It used to land with its grip face turned to -x; with collisions checked that carry
+// is impossible here: every transfer the test builder makes from it collides.)
 const Vec3i kT3Lands{0, 0, 1};
-const Rotation kT3Turned = *Rotation::from_axes(Dir::pz, Dir::nx);
+const Rotation kT3Turned = *Rotation::from_axes(Dir::py, Dir::pz);
 
 // A problem whose expected configuration is what `b` has built (ids kept), placed by
 // `placement` (expected positions are written in the placement's frame).
@@ -51,27 +53,31 @@ Case crawl_case() {
   return {p, b.plan(p)};
 }
 
-// One carry: the end holds t3 by its +z face and puts it on c0, turned.
+// One carry: the end holds t3 by its +z face and puts it on c0, turned; the end rises 1.0
+// before the transfer, so that t3 clears c2.
 Case carry_case() {
   const Configuration initial = line_body({site("c1", Dir::pz), site("t3", Dir::pz)});
   PlanBuilder b(initial);
-  b.carry(site("c1", Dir::pz), {"t3"}, kT3Lands, kT3Turned).clearance(0.25);
+  b.lift(0.8).carry(site("c1", Dir::pz), {"t3"}, kT3Lands, kT3Turned).measured_clearance();
   Problem p = problem_for(initial, b);
   return {p, b.plan(p)};
 }
 
-// Crawl to t3, carry it onto c0, crawl back to c2: three steps.
+// Crawl to t3, carry it onto c0, crawl back to c2: three steps (the carry and the last
+// crawl rise beyond the approach first, to clear the body).
 Case multi_case(PlacementMode mode = PlacementMode::free, const Placement& placement = {}) {
   const Configuration initial = line_body({site("c1", Dir::pz), site("c2", Dir::pz)});
   PlanBuilder b(initial);
-  b.crawl(site("c1", Dir::pz), site("t3", Dir::pz)).clearance(0.3);
-  b.carry(site("c1", Dir::pz), {"t3"}, kT3Lands, kT3Turned).clearance(0.2);
-  b.crawl(site("c1", Dir::pz), site("c2", Dir::pz)).clearance(0.4);
+  b.crawl(site("c1", Dir::pz), site("t3", Dir::pz)).measured_clearance();
+  b.lift(0.8).carry(site("c1", Dir::pz), {"t3"}, kT3Lands, kT3Turned).measured_clearance();
+  b.lift(0.3).crawl(site("c1", Dir::pz), site("c2", Dir::pz)).measured_clearance();
   Problem p = problem_for(initial, b, mode, placement);
   return {p, b.plan(p, placement)};
 }
 
-// A rigid pair c3-c4 at the end of a row of five, carried onto c0 standing up.
+// A rigid pair c3-c4 at the end of a row of five, carried onto c0 turned half a turn, c4
+// beside it at [-1, 0, 1]. (Standing up on c0, the pair's docked pose puts c3 through
+// link 2, now that collisions are checked.)
 Case group_case() {
   const Configuration initial =
       make_body({make_cell("c0", "controller", {0, 0, 0}), make_cell("c1", "computation", {1, 0, 0}),
@@ -79,7 +85,7 @@ Case group_case() {
                  make_cell("c4", "controller", {4, 0, 0})},
                 std::array<Site, 2>{site("c1", Dir::pz), site("c3", Dir::pz)});
   PlanBuilder b(initial);
-  b.carry(site("c1", Dir::pz), {"c3", "c4"}, {0, 0, 1}, *Rotation::from_axes(Dir::nx, Dir::pz));
+  b.lift(0.8).carry(site("c1", Dir::pz), {"c3", "c4"}, {0, 0, 1}, *Rotation::from_axes(Dir::pz, Dir::nx));
   Problem p = problem_for(initial, b);
   return {p, b.plan(p)};
 }
@@ -140,7 +146,7 @@ TEST(Verify, AcceptsCarryToNewPositionAndOrientation) {
   ASSERT_EQ(c.plan.steps.size(), 1u);
   const Step& st = c.plan.steps[0];
   EXPECT_EQ(st.op, StepOp::carry);
-  EXPECT_EQ(st.to, site("t3", Dir::nx));
+  EXPECT_EQ(st.to, site("t3", Dir::pz));
   ASSERT_EQ(st.moved.size(), 1u);
   EXPECT_EQ(st.moved[0].at, kT3Lands);
   EXPECT_EQ(st.moved[0].orientation, kT3Turned);
@@ -158,13 +164,13 @@ TEST(Verify, AcceptsMultiStepPlan) {
 }
 
 // Two cells carried rigidly: the far one (c4) lands where the rigid motion of the end
-// puts it, stacked on c3.
+// puts it, beside c3.
 TEST(Verify, AcceptsGroupCarry) {
   const Case c = group_ref();
   ASSERT_EQ(c.plan.steps.size(), 1u);
   EXPECT_EQ(c.plan.steps[0].op, StepOp::carry_group);
   ASSERT_EQ(c.plan.steps[0].moved.size(), 2u);
-  EXPECT_EQ(c.plan.steps[0].moved[1].at, (Vec3i{0, 0, 2}));
+  EXPECT_EQ(c.plan.steps[0].moved[1].at, (Vec3i{-1, 0, 1}));
   EXPECT_TRUE(accepted(c));
 }
 
@@ -189,7 +195,7 @@ TEST(Verify, GoalOrientationUpToSymmetry) {
   Configuration same, other;
   for (Cell e : expected.cells()) {
     Cell f = e;
-    if (e.id == "t3") e.orientation = *Rotation::from_axes(Dir::pz, Dir::py);  // about z: equivalent
+    if (e.id == "t3") e.orientation = *Rotation::from_axes(Dir::py, Dir::px);  // about the nozzle: equivalent
     if (f.id == "t3") f.orientation = Rotation::from_z(Dir::px);              // nozzle +x: not
     same.add(e);
     other.add(f);
@@ -312,10 +318,10 @@ TEST(Verify, Inv1FromNotTheOtherDockedSite) {
   Case c = multi_ref();
   c.plan.steps[0].from = site("c0", Dir::pz);
   EXPECT_TRUE(rejected(c, Invariant::docked_sites, 0, "other docked site"));
-  // Later steps start where the earlier ones ended: step 2 leaves t3 -x, not t3 +z.
+  // Later steps start where the earlier ones ended: step 2 leaves t3 +z, not t3 -x.
   Case d = multi_ref();
-  d.plan.steps[2].from = site("t3", Dir::pz);
-  EXPECT_TRUE(rejected(d, Invariant::docked_sites, 2, "'t3' -x"));
+  d.plan.steps[2].from = site("t3", Dir::nx);
+  EXPECT_TRUE(rejected(d, Invariant::docked_sites, 2, "'t3' +z"));
 }
 
 // ---- invariant 2 -----------------------------------------------------------------------
@@ -420,12 +426,12 @@ TEST(Verify, Inv4LastRowNotDocked) {
 // orientation (here one the type's symmetry would forgive in a goal) is rejected.
 TEST(Verify, Inv4MovedCellDeclaredElsewhere) {
   Case c = carry_ref();
-  c.plan.steps[0].moved[0].orientation = *Rotation::from_axes(Dir::pz, Dir::py);
+  c.plan.steps[0].moved[0].orientation = *Rotation::from_axes(Dir::py, Dir::px);
   EXPECT_TRUE(rejected(c, Invariant::motion, 0, "really lands at [0, 0, 1]"));
-  // In a group, the cell the end does not hold is followed too: c4 lands on c3.
+  // In a group, the cell the end does not hold is followed too: c4 lands beside c3.
   Case g = group_ref();
   g.plan.steps[0].moved[1].at = {0, 1, 1};
-  EXPECT_TRUE(rejected(g, Invariant::motion, 0, "'c4' really lands at [0, 0, 2]"));
+  EXPECT_TRUE(rejected(g, Invariant::motion, 0, "'c4' really lands at [-1, 0, 1]"));
 }
 
 // Average joint speed between rows at most max_speed: the same rows in half the time.
@@ -452,6 +458,37 @@ TEST(Verify, Inv4Density) {
   way.push_back(gt.q.back());
   gt = plan_builder::make_trajectory(ArmModel{}, way, {});
   EXPECT_TRUE(rejected(g, Invariant::motion, 0, "a corner of carried cell 'c4'"));
+}
+
+// Collisions: the same carry without the extra rise swings t3 into c2 right after the
+// separate phase; the verifier names the rows and what touched what.
+TEST(Verify, Inv4Collision) {
+  const Configuration initial = line_body({site("c1", Dir::pz), site("t3", Dir::pz)});
+  PlanBuilder b(initial);
+  b.carry(site("c1", Dir::pz), {"t3"}, kT3Lands, kT3Turned);
+  const Problem p = problem_for(initial, b);
+  const Case c{p, b.plan(p)};
+  EXPECT_TRUE(rejected(c, Invariant::motion, 0, "collision between rows"));
+  EXPECT_TRUE(rejected(c, Invariant::motion, 0, "carried cell 't3' meets cell 'c2'"));
+}
+
+// A stated clearance must be the motion's (within 1e-6 + 1e-3 relative); absent, it is
+// not compared.
+TEST(Verify, Inv4StatedClearance) {
+  Case c = carry_ref();
+  ASSERT_TRUE(c.plan.steps[0].clearance.has_value());
+  EXPECT_GT(*c.plan.steps[0].clearance, 0.0);
+  const double real = *c.plan.steps[0].clearance;
+  c.plan.steps[0].clearance = real * (1 + 5e-4);
+  c.plan.stats = recount_stats(c.plan, c.problem.initial.size());
+  c.plan.stats.lower_bound_carries = lower_bound_carries(c.problem).carries;
+  EXPECT_TRUE(accepted(c));
+  c.plan.steps[0].clearance = real + 0.05;
+  c.plan.stats.min_clearance = real + 0.05;
+  EXPECT_TRUE(rejected(c, Invariant::motion, 0, "states a clearance of"));
+  c.plan.steps[0].clearance.reset();
+  c.plan.stats.min_clearance = 0;
+  EXPECT_TRUE(accepted(c));
 }
 
 // Times start at 0 and increase strictly; t and q have the same length, 2 rows at least.

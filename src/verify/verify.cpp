@@ -12,6 +12,8 @@
 // invariant 5; last the stats.
 #include "cellsat/verify.hpp"
 
+#include "cellsat/collision.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -73,14 +75,42 @@ Eigen::Isometry3d cell_pose(const Cell& c) {
 // A site's cell in a body, or kNoCell.
 CellIndex site_cell(const Configuration& body, const Site& s) { return body.find(s.cell); }
 
-// The collision part of invariant 4. It joins when the collision layer exists: it will
-// sweep the arm's links and the carried cells through the rows against the cells that
-// stay (the body before the step without the moved cells), conservatively (DESIGN §4,
-// §5). Until then no motion is rejected for a collision.
-std::optional<std::string> check_collisions(const ArmModel& /*arm*/, const Eigen::Isometry3d& /*base_frame*/,
-                                            const JointTrajectory& /*rows*/,
-                                            const Configuration& /*staying*/,
-                                            const std::vector<Eigen::Isometry3d>& /*payload_in_end*/) {
+// The collision part of invariant 4 (DESIGN §4, §5): the arm's links and the carried
+// cells swept through the rows, linearly interpolated in joint space, against the cells
+// that stay (the body before the step without the moved ones) and against the arm itself,
+// by the collision layer's conservative check, in a collision world of the verifier's own.
+// Then, when the step states a clearance, the layer's clearance is recomputed and
+// compared. Returns the first problem found.
+std::optional<std::string> check_collisions(const ArmModel& arm, const Eigen::Isometry3d& base_frame,
+                                            const JointTrajectory& rows, const Configuration& before,
+                                            const std::vector<bool>& moving, CellIndex base_i, CellIndex from_i,
+                                            CellIndex to_i, const std::vector<CarriedCell>& load,
+                                            std::optional<double> stated_clearance) {
+  const CollisionWorld world(before, moving);  // handles are before's cell indices
+  ArmMotion m;
+  m.arm = &arm;
+  m.base_frame = base_frame;
+  m.rows = &rows;
+  m.load = load;
+  m.base_cell = base_i;
+  m.from_cell = moving[from_i] ? kNoWorldCell : from_i;
+  m.to_cell = to_i;
+  const SweepResult sweep = check_sweep(world, m);
+  if (sweep.contact) {
+    const Contact& c = *sweep.contact;
+    const std::size_t n = rows.q.size();
+    const std::string where = c.row + 1 < n && c.param > static_cast<double>(c.row)
+                                  ? "between rows " + std::to_string(c.row) + " and " + std::to_string(c.row + 1)
+                                  : "at row " + std::to_string(c.row);
+    return "collision " + where + " (t = " + num(c.time) + " s): " + c.what;
+  }
+  if (stated_clearance) {
+    const Clearance cl = motion_clearance(world, m);
+    const double want = cl.rows_min, got = *stated_clearance;
+    if (!(std::abs(got - want) <= 1e-6 + 1e-3 * std::abs(want)))
+      return "the step states a clearance of " + num(got, 6) + ", but its least distance outside the separate and "
+             "dock phases is " + num(want, 6) + " (" + cl.what + ", row " + std::to_string(cl.row) + ")";
+  }
   return std::nullopt;
 }
 
@@ -437,13 +467,17 @@ class Verifier {
       prev = cur;
     }
 
-    // Collisions (the rest of invariant 4): see check_collisions.
-    std::vector<bool> staying_mask(before.size(), false);
-    for (const auto& mv : moves) staying_mask[mv.first] = true;
-    Configuration staying(before.catalog_ptr());
-    for (CellIndex i = 0; i < before.size(); ++i)
-      if (!staying_mask[i]) staying.add(before.cell(i));
-    if (auto why = check_collisions(arm, B, tr, staying, payload_in_end)) reject(Invariant::motion, s, *why);
+    // Collisions (the rest of invariant 4) and the stated clearance: see check_collisions.
+    std::vector<bool> moving(before.size(), false);
+    std::vector<CarriedCell> load;
+    for (std::size_t k = 0; k < moves.size(); ++k) {
+      moving[moves[k].first] = true;
+      load.push_back(CarriedCell{moves[k].second->cell, payload_in_end[k], before.type_of(moves[k].first).mesh_geometry});
+    }
+    const CellIndex to_before = st.op == StepOp::crawl ? before.find(st.to.cell) : kNoCell;
+    if (auto why = check_collisions(arm, B, tr, before, moving, base_i, from_i,
+                                    to_before == kNoCell ? kNoWorldCell : to_before, load, st.clearance))
+      reject(Invariant::motion, s, *why);
   }
 
   static std::string describe_end(const Eigen::Isometry3d& end, Vec3i cell_at, Dir face) {

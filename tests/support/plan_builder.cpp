@@ -1,5 +1,7 @@
 #include "support/plan_builder.hpp"
 
+#include "cellsat/collision.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -239,28 +241,31 @@ void PlanBuilder::motion(Step& st, int base_end, const Eigen::Isometry3d& end_to
         q1 = b;
       }
 
-  // Separate and dock: straight along the site normals, sampled by IK every 0.05.
-  const int samples = 4;
+  // Separate and dock: straight along the site normals, sampled by IK every 0.05 (and on
+  // by the lift, if any).
+  auto samples = [&](double extra) { return 4 + static_cast<int>(std::ceil(extra / (arm_.approach / 4) - 1e-9)); };
   std::vector<Joints> way{q0};
-  for (int i = 1; i <= samples; ++i) {
+  for (int i = 1, n = samples(lift_); i <= n; ++i) {
     Eigen::Isometry3d e = end_from;
-    e.pretranslate(n_from * (arm_.approach * i / samples));
+    e.pretranslate(n_from * std::min(arm_.approach + lift_, arm_.approach * i / 4));
     way.push_back(nearest_ik(arm_, Binv * e, way.back()));
   }
   std::vector<Joints> dock{q1};
-  for (int i = 1; i <= samples; ++i) {
+  for (int i = 1, n = samples(dock_lift_); i <= n; ++i) {
     Eigen::Isometry3d e = end_to;
-    e.pretranslate(n_to * (arm_.approach * i / samples));
+    e.pretranslate(n_to * std::min(arm_.approach + dock_lift_, arm_.approach * i / 4));
     dock.push_back(nearest_ik(arm_, Binv * e, dock.back()));
   }
   way.insert(way.end(), dock.rbegin(), dock.rend());
   st.joints = make_trajectory(arm_, way, payload_in_end);
+  lift_ = dock_lift_ = 0.0;  // a lift is for one motion
   ends_[static_cast<std::size_t>(moving)] = end_to;
   docked_[static_cast<std::size_t>(moving)] = st.to;
 }
 
 PlanBuilder& PlanBuilder::crawl(const Site& base, const Site& to) {
   const int b = end_of(docked_, base);
+  before_.push_back(cells_);
   Step st;
   st.op = StepOp::crawl;
   st.base = base;
@@ -293,6 +298,7 @@ PlanBuilder& PlanBuilder::crawl(const Site& base, const Site& to) {
 PlanBuilder& PlanBuilder::carry(const Site& base, const std::vector<std::string>& cells, Vec3i at,
                                 Rotation orientation) {
   const int b = end_of(docked_, base);
+  before_.push_back(cells_);
   Step st;
   st.op = cells.size() == 1 ? StepOp::carry : StepOp::carry_group;
   st.base = base;
@@ -330,6 +336,36 @@ PlanBuilder& PlanBuilder::carry(const Site& base, const std::vector<std::string>
 PlanBuilder& PlanBuilder::clearance(double c) {
   if (steps_.empty()) throw std::runtime_error("PlanBuilder: no step yet");
   steps_.back().clearance = c;
+  return *this;
+}
+
+PlanBuilder& PlanBuilder::lift(double separate_extra, double dock_extra) {
+  lift_ = separate_extra;
+  dock_lift_ = dock_extra;
+  return *this;
+}
+
+PlanBuilder& PlanBuilder::measured_clearance() {
+  if (steps_.empty()) throw std::runtime_error("PlanBuilder: no step yet");
+  Step& st = steps_.back();
+  Configuration before(catalog_);
+  for (const Cell& c : before_.back()) before.add(c);
+  std::vector<bool> moving(before.size(), false);
+  const CellIndex base_i = before.find(st.base.cell);
+  const Eigen::Isometry3d B = site_frame(before.cell(base_i).at, st.base.face);
+  const Eigen::Isometry3d end_first = B * forward_end(arm_, st.joints.q.front());
+  ArmMotion m;
+  m.arm = &arm_;
+  m.base_frame = B;
+  m.rows = &st.joints;
+  m.base_cell = base_i;
+  for (const MovedCell& mc : st.moved) {
+    const CellIndex i = before.find(mc.cell);
+    moving[i] = true;
+    m.load.push_back(CarriedCell{mc.cell, end_first.inverse() * pose_of(before.cell(i)), before.type_of(i).mesh_geometry});
+  }
+  const CollisionWorld world(before, moving);
+  st.clearance = motion_clearance(world, m).rows_min;
   return *this;
 }
 

@@ -82,8 +82,15 @@ class PlanBuilder {
   // One cell is a carry, more a carry_group.
   PlanBuilder& carry(const cellsat::Site& base, const std::vector<std::string>& cells, cellsat::Vec3i at,
                      cellsat::Rotation orientation);
-  // Sets the clearance of the last step (the verifier does not check collisions yet).
+  // Sets the clearance of the last step (the verifier compares it with the real one).
   PlanBuilder& clearance(double c);
+  // Sets the clearance of the last step to the collision layer's (motion_clearance over
+  // the step's rows, against the body before the step without the moved cells).
+  PlanBuilder& measured_clearance();
+  // Extra rise of the moving end beyond the approach, along the normal of the site it
+  // leaves (and of the site it docks at), for the next motion only, by IK rows every 0.05: a
+  // waypoint that keeps the transfer clear of the body. 0 by default.
+  PlanBuilder& lift(double separate_extra, double dock_extra = 0.0);
 
   // The body now, with the arm where it is docked now.
   cellsat::Configuration body() const;
@@ -103,6 +110,8 @@ class PlanBuilder {
   std::array<cellsat::Site, 2> docked_;
   std::array<Eigen::Isometry3d, 2> ends_;  // world poses of the ends docked at docked_[i]
   std::vector<cellsat::Step> steps_;
+  std::vector<std::vector<cellsat::Cell>> before_;  // the body before each step
+  double lift_ = 0.0, dock_lift_ = 0.0;
 };
 
 // Cell pose as a world isometry.
