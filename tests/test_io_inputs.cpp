@@ -88,7 +88,7 @@ const std::string kValid = lines({
     "cells:",
     "  - {id: c01, type: controller, at: [0, 0, 0]}",
     "  - {id: t01, type: thruster, at: [1, 0, 0], orientation: {z: +x}}",
-    "arm: [{cell: c01, face: +z}, {cell: t01, face: +y}]",
+    "arm: [{cell: c01, face: +z}, {cell: t01, face: +z}]",
 });
 
 // ---- Diagnostic, FileKind -------------------------------------------------------------
@@ -118,7 +118,7 @@ TEST(IoInputs, ValidConfiguration) {
   EXPECT_EQ(r->cell(1).orientation.x(), Dir::py);
   ASSERT_TRUE(r->arm.has_value());
   EXPECT_EQ((*r->arm)[0], (Site{"c01", Dir::pz}));
-  EXPECT_EQ((*r->arm)[1], (Site{"t01", Dir::py}));
+  EXPECT_EQ((*r->arm)[1], (Site{"t01", Dir::pz}));
   EXPECT_EQ(r->catalog().origin, "default");
 }
 
@@ -551,7 +551,7 @@ TEST(IoInputs, MissingInitialOrExpected) {
 
 TEST(IoInputs, MissingSiteFace) {
   std::string text = kValid;
-  text.replace(text.find(", face: +y"), 10, "");
+  text.replace(text.find(", face: +z}]"), 10, "");
   EXPECT_TRUE(Rejected(config(text, true), "t.yaml", where(text, "{cell: t01"), "missing 'face' in arm site"));
 }
 
@@ -709,7 +709,7 @@ TEST(IoInputs, EmptyConfiguration) {
 
 TEST(IoInputs, ArmSiteFaceNotADirection) {
   std::string text = kValid;
-  text.replace(text.find("face: +y"), 8, "face: up");
+  text.replace(text.find("face: +z}]"), 8, "face: up");
   EXPECT_TRUE(Rejected(config(text, true), "t.yaml", where(text, "up"), "arm site face must be one of +x -x +y -y +z -z, found 'up'"));
 }
 
@@ -721,7 +721,7 @@ TEST(IoInputs, ArmSiteOnMissingCell) {
 
 TEST(IoInputs, ArmSiteOnFunctionalFace) {
   std::string text = kValid;
-  text.replace(text.find("face: +y"), 8, "face: +x");
+  text.replace(text.find("face: +z}]"), 8, "face: +x");
   EXPECT_TRUE(Rejected(config(text, true), "t.yaml", where(text, "+x}]"), "arm site t01 +x is a functional face of a thruster"));
 }
 
@@ -911,3 +911,56 @@ TEST(IoInputs, CatalogMissingOrEmptyTypes) {
 }
 
 }  // namespace
+
+// ---- arm reach (DESIGN §3: the two arm sites must be reachable from each other) ---------
+
+namespace {
+// A row of `n` controllers along x on the plate z = 0, the arm on the +z faces of the
+// first cell and of cell `other`.
+std::string plate_row(int n, int other) {
+  std::string text = "format: cellsat-config\nversion: 1\ncells:\n";
+  for (int i = 0; i < n; ++i)
+    text += "  - {id: c" + std::to_string(i) + ", type: controller, at: [" + std::to_string(i) + ", 0, 0]}\n";
+  return text + "arm: [{cell: c0, face: +z}, {cell: c" + std::to_string(other) + ", face: +z}]\n";
+}
+}  // namespace
+
+TEST(IoInputs, ArmSitesReachableFromEachOther) {
+  // Two cells apart on a plate, as in the examples: reachable.
+  EXPECT_TRUE(Accepted(config(plate_row(3, 2), true)));
+  // Four apart: within the stretched arm's length, but the pitch joints cannot lay the
+  // links flat enough to dock facing down there.
+  const std::string four = plate_row(5, 4);
+  EXPECT_TRUE(Rejected(config(four, true), "t.yaml", where(four, "{cell: c4"),
+                       "arm site c4 +z is not reachable from c0 +z: the ends are 4.0 apart; that is within the arm's "
+                       "span of 5.0, but no joint angles within the limits dock the end there (see docs/kinematics.md)"));
+  // Six apart: beyond every docking site the arm reaches.
+  const std::string six = plate_row(7, 6);
+  EXPECT_TRUE(Rejected(config(six, true), "t.yaml", where(six, "{cell: c6"),
+                       "arm site c6 +z is not reachable from c0 +z: the ends are 6.0 apart; the arm reaches docking "
+                       "sites up to 5.0 apart (see docs/kinematics.md)"));
+  // Near but turned: the end would have to leave the plane through the base axis.
+  std::string turned = kValid;
+  turned.replace(turned.find("face: +z}]"), 8, "face: +y");
+  EXPECT_TRUE(Rejected(config(turned, true), "t.yaml", where(turned, "{cell: t01"),
+                       "arm site t01 +y is not reachable from c01 +z: the ends are 1.22 apart"));
+  // The check applies wherever `arm` is given: also to a configuration read with
+  // initial=false, and to an expected configuration inside a problem.
+  EXPECT_TRUE(Rejected(config(four, false), "t.yaml", where(four, "{cell: c4"), "is not reachable from c0 +z"));
+  const std::string p = lines({
+      "format: cellsat-problem",
+      "version: 1",
+      "initial: initial.yaml",
+      "expected:",
+      "  cells:",
+      "    - {id: c01, type: controller, at: [0, 0, 0]}",
+      "    - {id: p01, type: power, at: [5, 0, 0]}",
+      "    - {type: power, at: [1, 0, 0]}",
+      "    - {type: power, at: [2, 0, 0]}",
+      "    - {type: power, at: [3, 0, 0]}",
+      "    - {type: power, at: [4, 0, 0]}",
+      "  arm: [{cell: c01, face: +z}, {cell: p01, face: +z}]",
+  });
+  EXPECT_TRUE(Rejected(problem(p), "p.yaml", where(p, "{cell: p01"),
+                       "arm site p01 +z is not reachable from c01 +z: the ends are 5.0 apart"));
+}

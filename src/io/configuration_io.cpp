@@ -1,4 +1,8 @@
 // Configuration files (DESIGN §3): format, version, catalog, cells, arm.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "yaml_reader.hpp"
 
 namespace cellsat::io {
@@ -96,6 +100,58 @@ Site read_site(const Source& src, const YAML::Node& node, const YAML::Mark& fall
   fail(src, m.root, d.message);
 }
 
+// The reach of the default arm (DESIGN §4), built once per process (~10 ms) on first use,
+// and the farthest docking site it reaches: the largest distance between the centres of
+// the base site and a reachable site.
+struct DefaultReach {
+  ReachTable table{ArmModel{}};
+  double span = 0.0;
+  DefaultReach() {
+    for (const RelativeSite& t : table.sites()) {
+      const Eigen::Vector3d centre =
+          t.cell.cast() + Eigen::Vector3d(0.0, 0.0, -0.5) + 0.5 * unit(t.face).cast();  // in frame B
+      span = std::max(span, centre.norm());
+    }
+  }
+};
+const DefaultReach& default_reach() {
+  static const DefaultReach reach;
+  return reach;
+}
+
+// A distance for messages: two decimals, trailing zeros dropped but one ("4.0", "4.12").
+std::string distance_text(double d) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2f", d);
+  std::string s = buffer;
+  while (s.size() > 1 && s.back() == '0' && s[s.size() - 2] != '.') s.pop_back();
+  return s;
+}
+
+// DESIGN §3: the two arm sites must be reachable from each other. With the default arm,
+// the second site must be reachable with the first as the base (kinematics and joint
+// limits only; the chain is symmetric, so the other way round follows). The sites have
+// passed validate(): both cells exist and both sites face empty positions.
+void check_arm_reach(const Source& src, const ConfigRead& r) {
+  const Configuration& c = r.config;
+  const std::array<Site, 2>& sites = *c.arm;
+  const Cell& base = c.cell(c.find(sites[0].cell));
+  const Cell& other = c.cell(c.find(sites[1].cell));
+  const DefaultReach& reach = default_reach();
+  if (reach.table.reachable(base.at, sites[0].face, other.at, sites[1].face)) return;
+  const Eigen::Vector3d a = base.at.cast() + 0.5 * unit(sites[0].face).cast();
+  const Eigen::Vector3d b = other.at.cast() + 0.5 * unit(sites[1].face).cast();
+  const double d = (b - a).norm();
+  std::string message = "arm site " + to_string(sites[1]) + " is not reachable from " + to_string(sites[0]) +
+                        ": the ends are " + distance_text(d) + " apart; ";
+  if (d > reach.span + 1e-9)
+    message += "the arm reaches docking sites up to " + distance_text(reach.span) + " apart";
+  else
+    message += "that is within the arm's span of " + distance_text(reach.span) +
+               ", but no joint angles within the limits dock the end there";
+  fail(src, r.marks.arm->at(1).site, message + " (see docs/kinematics.md)");
+}
+
 }  // namespace
 
 ConfigRead read_configuration(const Source& src, const YAML::Node& root, bool initial, bool inline_in_problem,
@@ -190,6 +246,7 @@ ConfigRead read_configuration(const Source& src, const YAML::Node& root, bool in
     }
 
     if (std::optional<ConfigDefect> d = r.config.validate(initial)) report(src, r, *d);
+    if (r.config.arm) check_arm_reach(src, r);
     return r;
   } catch (const YAML::Exception& e) {
     throw ReadError{diagnostic_at(src.file, e.mark, e.msg)};
