@@ -175,9 +175,9 @@ class Sweeper {
     for (const Track& tr : tracks_) {
       std::optional<Hit> hit;
       if (rows_.size() == 1)
-        hit = check(tr, 0.0, 0.0, 0.0, 0.0) ? std::nullopt : std::optional<Hit>(last_hit_);
+        hit = check(tr, rows_[0], 0.0, 0.0, 0.0, 0.0) ? std::nullopt : std::optional<Hit>(last_hit_);
       else
-        hit = certify(tr, 0.0, last, best);
+        hit = certify(tr, 0.0, last, best, rows_.front(), rows_.back());
       if (hit && hit->param < best) {
         best = hit->param;
         out.contact = describe(tr, *hit);
@@ -189,12 +189,12 @@ class Sweeper {
 
   // The un-inflated check of one pose with the given phase filters.
   std::optional<Contact> pose(const Joints& q, bool separate, bool dock) {
-    fixed_pose_ = forward(*m_.arm, q);
+    const ArmPose p = forward(*m_.arm, q);
     use_fixed_ = true;
     fixed_separate_ = separate;
     fixed_dock_ = dock;
     for (const Track& tr : tracks_)
-      if (!check(tr, 0.0, 0.0, 0.0, 0.0)) return describe(tr, last_hit_);
+      if (!check(tr, p, 0.0, 0.0, 0.0, 0.0)) return describe(tr, last_hit_);
     return std::nullopt;
   }
 
@@ -225,7 +225,6 @@ class Sweeper {
   std::unique_ptr<FclObject> obj_a_, obj_b_;
   std::size_t checks_ = 0;
   Hit last_hit_;
-  ArmPose fixed_pose_;
   bool use_fixed_ = false, fixed_separate_ = false, fixed_dock_ = false;
 
   ArmPose pose_at(double t) const {
@@ -235,19 +234,79 @@ class Sweeper {
   }
 
   // The bound on how far any point of the track's body moves over [a, b], and which joints
-  // move it there (bit j).
-  double bound(const Track& tr, double a, double b, unsigned* moving = nullptr) const {
-    double s = 0;
+  // move it there (bit j). With the pose at one end of the stretch (`anchor`), the static
+  // R_jb is tightened to the body's real distance from joint j's axis there plus how far
+  // the later joints can move the body relative to that axis over the stretch.
+  double bound(const Track& tr, double a, double b, unsigned* moving = nullptr, const ArmPose* anchor = nullptr) const {
+    const int bb = tr.bound_body();
+    double d[5] = {};
     unsigned mask = 0;
     for (int j = tr.first_joint; j <= tr.last_joint; ++j) {
-      const double d = travel_.at(b, j) - travel_.at(a, j);
-      if (d > 0) {
-        s += d * geo_.R[j][tr.bound_body()];
-        mask |= 1u << j;
-      }
+      d[j] = travel_.at(b, j) - travel_.at(a, j);
+      if (d[j] > 0) mask |= 1u << j;
     }
     if (moving) *moving = mask;
+    if (mask == 0) return 0.0;
+    double near[5] = {kInf, kInf, kInf, kInf, kInf};
+    if (anchor) axis_distances(tr.body, *anchor, mask, near);
+    double s = 0, later = 0;  // later: how far joints after j move the body about j's axis
+    for (int j = tr.last_joint; j >= tr.first_joint; --j) {
+      if (d[j] > 0) s += d[j] * std::min(geo_.R[j][bb], near[j] + later);
+      later += d[j] * geo_.R[j][bb];
+    }
     return s;
+  }
+
+  // The points whose hull contains the body: a link box's corners, a carried cell's cube
+  // corners (unshrunk) and its mesh's bounding-box corners, in frame B.
+  int body_points(int body, const ArmPose& p, Eigen::Vector3d* out) const {
+    int n = 0;
+    if (body < kLinks) {
+      const double len = geo_.L[static_cast<std::size_t>(body)];
+      for (double z : {0.0, len})
+        for (double y : {-geo_.hw, geo_.hw})
+          for (double x : {-geo_.hw, geo_.hw}) out[n++] = p.link_frames[static_cast<std::size_t>(body)] * Eigen::Vector3d(x, y, z);
+      return n;
+    }
+    const auto c = static_cast<std::size_t>(body - kLinks);
+    const Eigen::Isometry3d pose = carried_pose(p, c);
+    for (double z : {-0.5, 0.5})
+      for (double y : {-0.5, 0.5})
+        for (double x : {-0.5, 0.5}) out[n++] = pose * Eigen::Vector3d(x, y, z);
+    const Load& l = load_[c];
+    if (l.mesh)
+      for (double z : {-1.0, 1.0})
+        for (double y : {-1.0, 1.0})
+          for (double x : {-1.0, 1.0})
+            out[n++] = pose * (l.hull_centre + l.hull_half.cwiseProduct(Eigen::Vector3d(x, y, z)));
+    return n;
+  }
+
+  // The body's largest distance from each moving joint's axis at pose p (exact for the
+  // hull: a distance from a line is convex, so its maximum is at a vertex).
+  void axis_distances(int body, const ArmPose& p, unsigned mask, double* out) const {
+    Eigen::Vector3d pts[16];
+    const int n = body_points(body, p, pts);
+    for (int j = 0; j < 5; ++j) {
+      if (!(mask & (1u << j))) continue;
+      Eigen::Vector3d o, u;
+      if (j == 0) {
+        o = p.points[0];
+        u = p.link_frames[0].linear().col(2);
+      } else if (j < 4) {
+        o = p.points[static_cast<std::size_t>(j)];
+        u = p.link_frames[static_cast<std::size_t>(j)].linear().col(0);
+      } else {
+        o = p.end.translation();
+        u = p.end.linear().col(2);
+      }
+      double worst = 0;
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d v = pts[i] - o;
+        worst = std::max(worst, (v - v.dot(u) * u).norm());
+      }
+      out[j] = worst;
+    }
   }
 
   // Where to split [a, b]: the middle for a fraction of a segment, else the row that
@@ -272,18 +331,24 @@ class Sweeper {
   // Certifies [a, b] for one track: returns the earliest contact found, or none when the
   // track's body is clear over the whole stretch. Stretches starting after `limit` (a
   // contact already found elsewhere) are not searched.
-  std::optional<Hit> certify(const Track& tr, double a, double b, double limit) {
+  std::optional<Hit> certify(const Track& tr, double a, double b, double limit, const ArmPose& pa,
+                             const ArmPose& pb) {
     if (a > limit) return std::nullopt;
     const double m = split(tr, a, b);
     unsigned left_moving = 0, right_moving = 0;
-    const double left = bound(tr, a, m, &left_moving), right = bound(tr, m, b, &right_moving);
-    if (!check(tr, a, left, a, m, left_moving)) {
-      if (left < opt_.epsilon) return last_hit_;
-      if (auto h = certify(tr, a, m, limit)) return h;
-    }
-    if (!check(tr, b, right, m, b, right_moving)) {
-      if (right < opt_.epsilon) return last_hit_;
-      if (auto h = certify(tr, m, b, limit)) return h;
+    const double left = bound(tr, a, m, &left_moving, &pa), right = bound(tr, m, b, &right_moving, &pb);
+    const bool left_clear = check(tr, pa, a, left, a, m, left_moving);
+    const Hit left_hit = last_hit_;
+    const bool right_clear = check(tr, pb, b, right, m, b, right_moving);
+    const Hit right_hit = last_hit_;
+    if (left_clear && right_clear) return std::nullopt;
+    if (!left_clear && left < opt_.epsilon) return left_hit;
+    const ArmPose pm = pose_at(m);
+    if (!left_clear)
+      if (auto h = certify(tr, a, m, limit, pa, pm)) return h;
+    if (!right_clear) {
+      if (right < opt_.epsilon) return right_hit;
+      if (auto h = certify(tr, m, b, limit, pm, pb)) return h;
     }
     return std::nullopt;
   }
@@ -312,9 +377,8 @@ class Sweeper {
   }
   Eigen::Isometry3d carried_pose(const ArmPose& p, std::size_t c) const { return p.end * m_.load[c].in_end; }
 
-  bool check(const Track& tr, double t, double delta, double lo, double hi, unsigned moving = 0) {
+  bool check(const Track& tr, const ArmPose& p, double t, double delta, double lo, double hi, unsigned moving = 0) {
     ++checks_;
-    const ArmPose p = use_fixed_ ? fixed_pose_ : pose_at(t);
     // The direction every displacement is perpendicular to, when one joint axis (or the
     // parallel pitch axes) alone moves the body in the frame of the check.
     bool has_axis = false;
@@ -570,9 +634,11 @@ std::optional<Contact> check_pose(const CollisionWorld& world, const ArmMotion& 
     c.what = "no arm model";
     return c;
   }
-  static const JointTrajectory kOneRow{{0.0}, {Joints::Zero()}};
+  // One row: the pose itself (the filters come from the flags, not from phases).
+  const JointTrajectory one_row{{0.0}, {q}};
   ArmMotion one = motion;
-  if (!one.rows || one.rows->q.empty()) one.rows = &kOneRow;
+  one.rows = &one_row;
+  one.phases = MotionPhases{0, 0};
   try {
     Sweeper s(world, one, options);
     return s.pose(q, separate, dock);
