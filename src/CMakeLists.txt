@@ -15,6 +15,12 @@ add_library(cellsat STATIC
   verify/verify.cpp
   collision/world.cpp
   collision/sweep.cpp
+  joint/blend.cpp
+  joint/checked.cpp
+  joint/density.cpp
+  joint/dock.cpp
+  joint/motion.cpp
+  joint/step.cpp
 )
 add_library(cellsat::cellsat ALIAS cellsat)
 target_include_directories(cellsat PUBLIC

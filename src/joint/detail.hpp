@@ -1,0 +1,30 @@
+// Internals of the joint layer shared by its source files (not installed).
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "cellsat/joint.hpp"
+
+namespace cellsat::joint_detail {
+
+// Roll joints (θ1, θ5, whose range spans a full turn) at ±π are one posture: take the
+// representative v + 2πk within the limits (1e-9) nearest to ref.
+void lift_rolls(const ArmModel& arm, Joints& q, const Joints& ref);
+
+// The IK solution of T_BE nearest to ref (Euclidean; the first of equals in inverse()'s
+// order), roll joints lifted toward ref. When the target and z_E both lie on the base
+// axis (θ1 free) the solutions with θ1 = ref's θ1 are offered as well, so that a straight
+// line along the base axis keeps θ1.
+std::optional<Joints> ik_near(const ArmModel& arm, const Eigen::Isometry3d& T_BE, const Joints& ref);
+
+// The corners whose travel bounds every point's: the 8 of each link box, then the 8 of
+// each carried cube (payload_corners: the cubes' corners in E's frame).
+std::vector<Eigen::Vector3d> payload_corners(const Payload& payload);
+void corners(const ArmModel& arm, const Joints& q, const std::vector<Eigen::Vector3d>& payload_corners_e,
+             std::vector<Eigen::Vector3d>& out);
+double travel(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b);
+
+inline double max_abs(const Joints& v) { return v.cwiseAbs().maxCoeff(); }
+
+}  // namespace cellsat::joint_detail
