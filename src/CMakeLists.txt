@@ -21,6 +21,8 @@ add_library(cellsat STATIC
   joint/dock.cpp
   joint/motion.cpp
   joint/step.cpp
+  path/oracle.cpp
+  path/search.cpp
 )
 add_library(cellsat::cellsat ALIAS cellsat)
 target_include_directories(cellsat PUBLIC

@@ -1,0 +1,185 @@
+// The path layer (DESIGN §6, the paper's Fig. 6 middle layer): sequences of arm motions
+// (crawls and carries between footholds) for one task, found by a search over docked arm
+// states whose edges are motions the joint layer can really plan in context, checked
+// against the body with the collision layer. See docs/path-planning.md.
+//
+//  - MotionOracle: for one body state, whether one step of the arm is possible (reach
+//    table first, then IK at both ends, then plan_checked_step_motion against the body
+//    without the carried cell), evaluated lazily and cached; it returns the plan Step.
+//  - plan_crawl: the fewest crawls to a state where one end is docked at a goal site
+//    (lazy A* over docked states, with a budget and a stop callback).
+//  - plan_carry: the crawls and the one carry that put a cell at a position in an
+//    orientation equivalent to the one asked.
+//
+// Everything here computes: no printing, no files, no exceptions through these functions
+// (failures are returned as data), randomness only from the caller's seed, and the same
+// input and seed give byte-identical steps.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cellsat/arm.hpp"
+#include "cellsat/collision.hpp"
+#include "cellsat/configuration.hpp"
+#include "cellsat/joint.hpp"
+#include "cellsat/plan.hpp"
+
+namespace cellsat {
+
+// The arm docked with both ends: at sites[0] and sites[1], in the posture q (joints in the
+// frame B of sites[0], the moving end docked at sites[1]). Either end may be the base of
+// the next step; MotionOracle::switch_base re-expresses q from the other end.
+struct DockedState {
+  std::array<Site, 2> sites;
+  Joints q = Joints::Zero();
+};
+
+enum class PathFailure : std::uint8_t {
+  none,
+  invalid_request,  // a site not in the body, not docked, not free; a bad cell or landing
+  not_reachable,    // the reach table rules the step out (no evaluation spent)
+  body_breaks,      // carrying: the body falls apart without the cell, or after landing
+  motion,           // the joint layer found no collision-free motion (see motion_failure)
+  posture,          // the posture cannot be re-expressed from the other end
+  unreachable,      // search: every docked state it can reach was tried; no route
+  budget,           // search: max_expansions or max_evaluations used up
+  stopped,          // search: the stop callback asked to stop
+};
+std::string_view to_string(PathFailure f);
+
+// One evaluated step: the Step ready for a Plan (op, base, from, to, moved, clearance,
+// joints) or why there is none.
+struct StepOutcome {
+  std::optional<Step> step;
+  PathFailure failure = PathFailure::none;
+  MotionFailure motion_failure = MotionFailure::none;
+  std::string reason;
+  explicit operator bool() const { return step.has_value(); }
+  // The posture after the step: the last joint row, in the base's frame.
+  const Joints& end_joints() const { return step->joints.q.back(); }
+};
+
+struct OracleStats {
+  std::size_t evaluations = 0;        // calls of plan_checked_step_motion
+  std::size_t cache_hits = 0;         // queries answered from the cache
+  std::size_t reach_rejections = 0;   // queries the reach table (or a cheap check) answered
+};
+
+// Whether steps of the arm are possible in the context of one body state. Not thread-safe
+// (it caches and edits its collision world while it evaluates a carry).
+class MotionOracle {
+ public:
+  // `body` needs no arm. Every edge draws its via points from a seed derived from `seed`
+  // and the edge's key, so an edge's answer does not depend on what was asked before.
+  MotionOracle(Configuration body, ArmModel arm = {}, JointPlanOptions options = {}, std::uint64_t seed = 0);
+  ~MotionOracle();
+  MotionOracle(const MotionOracle&) = delete;
+  MotionOracle& operator=(const MotionOracle&) = delete;
+
+  const Configuration& body() const { return body_; }
+  const ArmModel& arm() const { return arm_; }
+  const ReachTable& reach() const { return reach_; }
+  std::uint64_t seed() const { return seed_; }
+  const OracleStats& stats() const { return stats_; }
+  // The reach radius: the largest distance between a base site's centre and the centre of
+  // a site it reaches (ReachTable::sites()), in cell units.
+  double reach_radius() const { return reach_radius_; }
+
+  // A free site: its cell is in the body, the face carries an interface and faces an
+  // empty position, and that position is not `other_end` (where the other end sits).
+  bool free_site(const Site& s, std::optional<Vec3i> other_end = std::nullopt) const;
+  // The position a docked end at `s` occupies (front_of); nullopt when s.cell is unknown.
+  std::optional<Vec3i> end_position(const Site& s) const;
+  // The crawl targets for base `base` moving the end at `from`: the free sites the reach
+  // table allows from `base`, not `from` itself and not facing the base end, in the
+  // table's order.
+  std::vector<Site> crawl_targets(const Site& base, const Site& from) const;
+
+  // The docking posture at `other` seen from `base`, nearest to `near`: the first of
+  // dock_choices. nullopt when there is none.
+  std::optional<Joints> docked_posture(const Site& base, const Site& other, const Joints& near = Joints::Zero()) const;
+  // The same physical posture re-expressed from the other end: q is in frame B of `base`
+  // with the moving end at `other`; the answer is in frame B of `other` with the moving
+  // end at `base`, and its joint points (forward().points) are q's in reverse order.
+  // nullopt when no docking solution matches (or the links are not symmetric).
+  std::optional<Joints> switch_base(const Site& base, const Site& other, const Joints& q) const;
+  // The state with its sites in canonical order (by cell id, then face) and q
+  // re-expressed accordingly; nullopt when switch_base fails.
+  std::optional<DockedState> canonical(const DockedState& s) const;
+  // A key naming a state (canonical sites and q to 1e-9 rad): equal keys, same state.
+  std::string state_key(const DockedState& canonical_state) const;
+
+  // A crawl: the end at `from` moves to `to`, the base end at `base` stays; `start` is the
+  // posture in base's frame with the moving end at `from`.
+  const StepOutcome& crawl(const Site& base, const Site& from, const Site& to, const Joints& start);
+  // A carry: the end at `grip` (a face of the cell it holds) carries that cell so that it
+  // lands at `at` in exactly `orientation`; the base end at `base` stays.
+  const StepOutcome& carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
+                           const Joints& start);
+
+ private:
+  const StepOutcome& remember(std::string key, StepOutcome outcome);
+  StepOutcome evaluate_crawl(const Site& base, const Site& from, const Site& to, const Joints& start,
+                             std::uint64_t seed);
+  StepOutcome evaluate_carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
+                             const Joints& start, std::uint64_t seed);
+
+  Configuration body_;
+  ArmModel arm_;
+  JointPlanOptions options_;
+  std::uint64_t seed_ = 0;
+  ReachTable reach_;
+  double reach_radius_ = 0.0;
+  std::unique_ptr<CollisionWorld> world_;  // the whole body; a carry removes its cell and restores it
+  std::map<std::string, StepOutcome> cache_;
+  OracleStats stats_;
+};
+
+// ---- searches --------------------------------------------------------------------------
+
+struct RouteOptions {
+  std::size_t max_expansions = 5000;   // docked states whose edges are enumerated
+  std::size_t max_evaluations = 400;   // new motion evaluations (cache hits are free)
+  std::function<bool()> stop;          // asked before every evaluation: true stops the search
+};
+
+struct Route {
+  std::vector<Step> steps;  // in order; each starts at the previous one's last row, or at
+                            // that posture re-expressed from the other end
+  DockedState end;          // the state after the last step (q in frame of end.sites[0])
+  PathFailure failure = PathFailure::none;
+  std::string reason;
+  std::size_t expansions = 0;
+  std::size_t edges_popped = 0;
+  std::size_t evaluations = 0;  // new motion evaluations this search paid for
+  std::size_t cache_hits = 0;
+  bool ok() const { return failure == PathFailure::none; }
+  explicit operator bool() const { return ok(); }
+};
+
+// The fewest crawls from `start` to a state where one end is docked at one of `goals`
+// (lazy A*: an edge's motion is evaluated only when the edge is popped; heuristic: 0 at a
+// goal, 1 when the reach table lets an end reach a goal, else ⌈distance / reach radius⌉
+// and at least 2). Already there: an empty route.
+Route plan_crawl(MotionOracle& oracle, const DockedState& start, const std::vector<Site>& goals,
+                 const RouteOptions& options = {});
+
+// The crawls and the one carry that put cell `cell` at `at` in an orientation equivalent
+// to `orientation` under its type's symmetry group, fewest motions first. The carry is
+// held by a free grip face, from a base end not on the cell; the body must hold together
+// without the cell and after landing; the cell lands neither where the base end sits nor
+// so that the moving end would face it. When no single carry works, the route fails
+// (parking and regripping are not done here).
+Route plan_carry(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
+                 const Rotation& orientation, const RouteOptions& options = {});
+
+}  // namespace cellsat

@@ -1,0 +1,466 @@
+// Path layer tests (docs/path-planning.md): the motion oracle, crawl routes and one-cell
+// carries, as properties. Every route found is assembled into a Plan and passes verify(),
+// which replays each step from scratch (collisions and stated clearances included).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "cellsat/path.hpp"
+#include "cellsat/verify.hpp"
+#include "support/args.hpp"
+#include "support/plan_builder.hpp"
+
+namespace {
+
+using namespace cellsat;
+using plan_builder::make_body;
+using plan_builder::make_cell;
+
+const char* kTypes[] = {"controller", "computation", "navigation", "power"};
+
+std::string id_of(int x, int y, int z) {
+  return "c" + std::to_string(x) + std::to_string(y) + (z ? std::to_string(z) : "");
+}
+
+std::vector<Cell> block(int nx, int ny, int nz = 1) {
+  std::vector<Cell> cells;
+  for (int z = 0; z < nz; ++z)
+    for (int x = 0; x < nx; ++x)
+      for (int y = 0; y < ny; ++y) cells.push_back(make_cell(id_of(x, y, z), kTypes[(x + y + z) % 4], {x, y, z}));
+  return cells;
+}
+
+// An L of basic cells: a row of n along x and a row of m along y from the corner.
+std::vector<Cell> ell(int n, int m) {
+  std::vector<Cell> cells;
+  for (int x = 0; x < n; ++x) cells.push_back(make_cell(id_of(x, 0, 0), kTypes[x % 4], {x, 0, 0}));
+  for (int y = 1; y < m; ++y) cells.push_back(make_cell(id_of(0, y, 0), kTypes[y % 4], {0, y, 0}));
+  return cells;
+}
+
+Site site(const std::string& cell, Dir face) { return Site{cell, face}; }
+
+struct Timer {
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double ms() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+};
+
+// Figures gathered over the whole run, printed by the last test.
+struct Figures {
+  std::size_t routes = 0, steps = 0, evaluations = 0, cache_hits = 0;
+  double search_ms = 0;
+} figures;
+
+// The start state: docked at both sites in the first docking posture.
+DockedState start_state(const MotionOracle& o, const Site& a, const Site& b) {
+  DockedState s;
+  s.sites = {a, b};
+  s.q = *o.docked_posture(a, b);
+  return s;
+}
+
+// World joint points of posture q seen from base site `base`.
+std::array<Eigen::Vector3d, 5> world_points(const Configuration& body, const Site& base, const Joints& q) {
+  const Eigen::Isometry3d B = site_frame(body.cell(body.find(base.cell)).at, base.face);
+  const ArmPose p = forward(ArmModel{}, q);
+  std::array<Eigen::Vector3d, 5> w;
+  for (int i = 0; i < 5; ++i) w[static_cast<std::size_t>(i)] = B * p.points[static_cast<std::size_t>(i)];
+  return w;
+}
+
+// Consecutive steps keep the docked posture: the same rows when the base stays, the same
+// joint points in reverse order when the other end becomes the base.
+::testing::AssertionResult continuous(const Configuration& body, const DockedState& start,
+                                      const std::vector<Step>& steps) {
+  Site base = start.sites[0], other = start.sites[1];
+  Joints q = start.q;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const Step& st = steps[i];
+    const Joints& first = st.joints.q.front();
+    if (st.base == base) {
+      if (!(first == q)) return ::testing::AssertionFailure() << "step " << i << " does not start at the last row";
+    } else if (st.base == other) {
+      const auto a = world_points(body, base, q), b = world_points(body, other, first);
+      for (int k = 0; k < 5; ++k)
+        if ((a[static_cast<std::size_t>(k)] - b[static_cast<std::size_t>(4 - k)]).norm() > 1e-9)
+          return ::testing::AssertionFailure() << "step " << i << ": the base switch moves joint point " << k;
+    } else {
+      return ::testing::AssertionFailure() << "step " << i << " stands on a site that is not docked";
+    }
+    base = st.base;
+    other = st.to;
+    q = st.joints.q.back();
+    if (st.op != StepOp::crawl) break;  // the body changes: later points are in another body
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// The route as a plan from `cells` with the arm at start.sites, checked by the verifier.
+::testing::AssertionResult verified(const std::vector<Cell>& cells, const DockedState& start,
+                                    const std::vector<Step>& steps) {
+  const Configuration initial = make_body(cells, start.sites);
+  std::vector<Cell> final_cells = cells;
+  for (const Step& st : steps)
+    for (const MovedCell& m : st.moved)
+      for (Cell& c : final_cells)
+        if (c.id == m.cell) {
+          c.at = m.at;
+          c.orientation = m.orientation;
+        }
+  Problem p = plan_builder::make_problem(initial, plan_builder::expected_from(make_body(final_cells), Placement{}));
+  Plan plan;
+  plan.planner = "path-test";
+  plan.seed = 1;
+  plan.arm = start.sites;
+  plan.steps = steps;
+  plan.stats = recount_stats(plan, initial.size());
+  plan.stats.lower_bound_carries = lower_bound_carries(p).carries;
+  const VerifyReport v = verify(p, plan);
+  if (!v)
+    return ::testing::AssertionFailure() << to_string(v.violation->invariant) << " at step " << v.violation->step
+                                         << ": " << v.violation->message;
+  if (v.steps_checked != steps.size()) return ::testing::AssertionFailure() << "not every step checked";
+  return ::testing::AssertionSuccess();
+}
+
+void count(const Route& r, double ms) {
+  ++figures.routes;
+  figures.steps += r.steps.size();
+  figures.evaluations += r.evaluations;
+  figures.cache_hits += r.cache_hits;
+  figures.search_ms += ms;
+}
+
+bool same_steps(const std::vector<Step>& a, const std::vector<Step>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Step &x = a[i], &y = b[i];
+    if (x.op != y.op || x.base != y.base || x.from != y.from || x.to != y.to || x.moved.size() != y.moved.size())
+      return false;
+    if (x.joints.t.size() != y.joints.t.size() || x.joints.q.size() != y.joints.q.size()) return false;
+    if (std::memcmp(x.joints.t.data(), y.joints.t.data(), x.joints.t.size() * sizeof(double)) != 0) return false;
+    for (std::size_t r = 0; r < x.joints.q.size(); ++r)
+      if (std::memcmp(x.joints.q[r].data(), y.joints.q[r].data(), 5 * sizeof(double)) != 0) return false;
+    if (x.clearance.has_value() != y.clearance.has_value() ||
+        (x.clearance && std::memcmp(&*x.clearance, &*y.clearance, sizeof(double)) != 0))
+      return false;
+  }
+  return true;
+}
+
+// ---- the oracle ------------------------------------------------------------------------------
+
+TEST(Path, SwitchBaseKeepsThePhysicalPosture) {
+  const Configuration body = make_body(block(3, 3));
+  MotionOracle o(body);
+  int checked = 0;
+  for (const Site& a : {site("c00", Dir::pz), site("c11", Dir::nz), site("c02", Dir::nx)}) {
+    const Vec3i aend = *o.end_position(a);
+    for (const Site& b : o.crawl_targets(a, a)) {
+      const CellIndex ia = body.find(a.cell), ib = body.find(b.cell);
+      const RelativeSite rel = relative_site(body.cell(ia).at, a.face, body.cell(ib).at, b.face);
+      for (const DockChoice& c : dock_choices(o.arm(), rel, kAnyKey, Joints::Zero())) {
+        const auto r = o.switch_base(a, b, c.q);
+        ASSERT_TRUE(r) << to_string(a) << " -> " << to_string(b);
+        const auto pa = world_points(body, a, c.q), pb = world_points(body, b, *r);
+        for (int k = 0; k < 5; ++k)
+          EXPECT_LT((pa[static_cast<std::size_t>(k)] - pb[static_cast<std::size_t>(4 - k)]).norm(), 1e-9);
+        // The link boxes coincide too (same segments, same cross-section axes up to sign).
+        const ArmPose fa = forward(o.arm(), c.q), fb = forward(o.arm(), *r);
+        const Eigen::Isometry3d Ba = site_frame(body.cell(ia).at, a.face), Bb = site_frame(body.cell(ib).at, b.face);
+        for (int k = 0; k < 4; ++k) {
+          const Eigen::Vector3d xa = (Ba * fa.link_frames[static_cast<std::size_t>(k)]).linear().col(0);
+          const Eigen::Vector3d xb = (Bb * fb.link_frames[static_cast<std::size_t>(3 - k)]).linear().col(0);
+          EXPECT_GT(std::abs(xa.dot(xb)), 1 - 1e-9);
+        }
+        EXPECT_TRUE(docks_at(Bb * forward_end(o.arm(), *r), body.cell(ia).at, a.face));
+        // And back again.
+        const auto back = o.switch_base(b, a, *r);
+        ASSERT_TRUE(back);
+        for (int j = 0; j < 5; ++j) {
+          const double d = std::abs((*back)[j] - c.q[j]);
+          EXPECT_TRUE(d < 1e-9 || std::abs(d - 2 * kPi) < 1e-9) << j << ": " << (*back)[j] << " vs " << c.q[j];
+        }
+        ++checked;
+      }
+      (void)aend;
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(Path, OracleCachesEdges) {
+  const std::vector<Cell> cells = block(3, 3);
+  MotionOracle o(make_body(cells), {}, {}, 5);
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  Timer t;
+  const StepOutcome& a = o.crawl(s.sites[0], s.sites[1], site("c22", Dir::pz), s.q);
+  const double first_ms = t.ms();
+  ASSERT_TRUE(a) << a.reason;
+  EXPECT_EQ(o.stats().evaluations, 1u);
+  Timer t2;
+  const StepOutcome& b = o.crawl(s.sites[0], s.sites[1], site("c22", Dir::pz), s.q);
+  const double second_ms = t2.ms();
+  EXPECT_EQ(o.stats().evaluations, 1u);
+  EXPECT_EQ(o.stats().cache_hits, 1u);
+  EXPECT_EQ(&a, &b);
+  // Out of reach: answered by the reach table, no evaluation.
+  const std::vector<Cell> long_row = block(9, 1);
+  MotionOracle o2(make_body(long_row));
+  const DockedState s2 = start_state(o2, site("c00", Dir::pz), site("c10", Dir::pz));
+  const StepOutcome& far = o2.crawl(s2.sites[0], s2.sites[1], site("c80", Dir::pz), s2.q);
+  EXPECT_FALSE(far);
+  EXPECT_EQ(far.failure, PathFailure::not_reachable);
+  EXPECT_EQ(o2.stats().evaluations, 0u);
+  EXPECT_EQ(o2.stats().reach_rejections, 1u);
+  // The step is a plan step that passes the verifier.
+  EXPECT_TRUE(verified(cells, s, {*a.step}));
+  std::cout << "[ path     ] one crawl evaluation " << first_ms << " ms, cached " << second_ms << " ms\n";
+}
+
+// ---- crawl routes ----------------------------------------------------------------------------
+
+TEST(Path, CrawlRoutePassesVerify) {
+  const std::vector<Cell> cells = block(3, 3);
+  const Configuration body = make_body(cells);
+  MotionOracle o(body, {}, {}, 1);
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  for (const Site& goal : {site("c22", Dir::pz), site("c21", Dir::px), site("c22", Dir::nz), site("c00", Dir::nz)}) {
+    Timer t;
+    const Route r = plan_crawl(o, s, {goal});
+    count(r, t.ms());
+    ASSERT_TRUE(r) << to_string(goal) << ": " << r.reason;
+    ASSERT_FALSE(r.steps.empty());
+    EXPECT_TRUE(r.steps.back().to == goal);
+    EXPECT_TRUE(r.end.sites[1] == goal);
+    EXPECT_TRUE(verified(cells, s, r.steps)) << to_string(goal);
+    EXPECT_TRUE(continuous(body, s, r.steps)) << to_string(goal);
+    std::cout << "[ path     ] crawl to " << to_string(goal) << ": " << r.steps.size() << " motions, "
+              << r.evaluations << " evaluations, " << r.cache_hits << " cache hits, " << r.expansions
+              << " states expanded, " << t.ms() << " ms\n";
+  }
+}
+
+// Whether a route of fewer than `d` crawls reaches a goal: breadth first over the same
+// oracle, every edge of levels 0..d-3 and every goal edge of level d-2.
+bool shorter_route_exists(MotionOracle& o, const DockedState& start, const std::vector<Site>& goals, int d) {
+  const auto is_goal = [&](const Site& s) { return std::find(goals.begin(), goals.end(), s) != goals.end(); };
+  if (is_goal(start.sites[0]) || is_goal(start.sites[1])) return d > 0;
+  std::vector<DockedState> level{start};
+  std::set<std::string> seen{o.state_key(*o.canonical(start))};
+  for (int depth = 0; depth + 2 <= d; ++depth) {
+    std::vector<DockedState> next;
+    for (const DockedState& s : level)
+      for (int e = 0; e < 2; ++e) {
+        const Site base = s.sites[static_cast<std::size_t>(e)], from = s.sites[static_cast<std::size_t>(1 - e)];
+        const auto q = e == 0 ? std::optional<Joints>(s.q) : o.switch_base(s.sites[0], s.sites[1], s.q);
+        if (!q) continue;
+        for (const Site& t : o.crawl_targets(base, from)) {
+          if (depth + 2 == d && !is_goal(t)) continue;
+          const StepOutcome& out = o.crawl(base, from, t, *q);
+          if (!out) continue;
+          if (is_goal(t)) return true;
+          DockedState n{{base, t}, out.end_joints()};
+          if (seen.insert(o.state_key(*o.canonical(n))).second) next.push_back(n);
+        }
+      }
+    level = std::move(next);
+  }
+  return false;
+}
+
+TEST(Path, CrawlRouteHasTheFewestMotions) {
+  for (const auto& cells : {block(3, 3), ell(4, 3)}) {
+    const Configuration body = make_body(cells);
+    MotionOracle o(body, {}, {}, 2);
+    const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+    int compared = 0;
+    for (const Site& goal : {site("c20", Dir::pz), site("c20", Dir::nz), site("c00", Dir::ny), site("c02", Dir::px)}) {
+      if (!o.free_site(goal)) continue;
+      const Route r = plan_crawl(o, s, {goal});
+      ASSERT_TRUE(r) << to_string(goal) << ": " << r.reason;
+      const int d = static_cast<int>(r.steps.size());
+      EXPECT_FALSE(shorter_route_exists(o, s, {goal}, d)) << to_string(goal) << " in " << d;
+      EXPECT_TRUE(verified(cells, s, r.steps));
+      ++compared;
+    }
+    EXPECT_GE(compared, 3);
+  }
+}
+
+TEST(Path, BudgetAndStopAreHonoured) {
+  const std::vector<Cell> cells = block(4, 4);
+  MotionOracle o(make_body(cells));
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  RouteOptions tiny;
+  tiny.max_evaluations = 1;
+  Timer t;
+  const Route r = plan_crawl(o, s, {site("c33", Dir::nz)}, tiny);
+  EXPECT_FALSE(r);
+  EXPECT_EQ(r.failure, PathFailure::budget);
+  EXPECT_FALSE(r.reason.empty());
+  EXPECT_LE(r.evaluations, 1u);
+  EXPECT_LT(t.ms(), 5000.0);
+  RouteOptions few;
+  few.max_expansions = 1;
+  const Route r2 = plan_crawl(o, s, {site("c33", Dir::nz)}, few);
+  EXPECT_EQ(r2.failure, PathFailure::budget);
+  EXPECT_LE(r2.expansions, 1u);
+  int asked = 0;
+  RouteOptions stop;
+  stop.stop = [&] { return ++asked > 3; };
+  const Route r3 = plan_crawl(o, s, {site("c33", Dir::nz)}, stop);
+  EXPECT_EQ(r3.failure, PathFailure::stopped);
+  EXPECT_FALSE(r3.reason.empty());
+  // A goal that is no free site: reported, never searched.
+  const Route r4 = plan_crawl(o, s, {site("c11", Dir::px)});
+  EXPECT_EQ(r4.failure, PathFailure::unreachable);
+  EXPECT_FALSE(r4.reason.empty());
+  EXPECT_EQ(r4.evaluations, 0u);
+}
+
+// A goal that is not a free site (a thruster's nozzle face) is reported at once; on a tiny
+// body the search over every reachable state ends, with a route or a reason, never a hang.
+TEST(Path, UnreachableGoalIsReported) {
+  std::vector<Cell> cells = block(2, 1);
+  cells.push_back(make_cell("t", "thruster", {2, 0, 0}, Rotation::from_z(Dir::px)));
+  MotionOracle o(make_body(cells));
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  const Route r = plan_crawl(o, s, {site("t", Dir::px)});
+  EXPECT_EQ(r.failure, PathFailure::unreachable);
+  RouteOptions opt;
+  opt.max_evaluations = 100000;
+  const Route r2 = plan_crawl(o, s, {site("t", Dir::ny)}, opt);
+  if (r2) {
+    EXPECT_TRUE(verified(cells, s, r2.steps));
+  } else {
+    EXPECT_EQ(r2.failure, PathFailure::unreachable) << r2.reason;
+  }
+}
+
+// ---- carry ------------------------------------------------------------------------------------
+
+TEST(Path, CarryRoutePassesVerify) {
+  const std::vector<Cell> cells = block(3, 3);
+  const Configuration body = make_body(cells);
+  MotionOracle o(body, {}, {}, 3);
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  Timer t;
+  const Route r = plan_carry(o, s, "c22", {1, 1, 1}, Rotation{});
+  count(r, t.ms());
+  ASSERT_TRUE(r) << r.reason;
+  ASSERT_FALSE(r.steps.empty());
+  EXPECT_EQ(r.steps.back().op, StepOp::carry);
+  EXPECT_EQ(r.steps.back().moved.at(0).at, (Vec3i{1, 1, 1}));
+  EXPECT_TRUE(verified(cells, s, r.steps));
+  EXPECT_TRUE(continuous(body, s, r.steps));
+  std::cout << "[ path     ] carry c22 to [1, 1, 1]: " << r.steps.size() << " motions, " << r.evaluations
+            << " evaluations, " << t.ms() << " ms\n";
+  // A carry that breaks the body is refused before any motion: c11 in a plus shape.
+  std::vector<Cell> plus = {make_cell("a", "power", {0, 0, 0}), make_cell("b", "power", {1, 0, 0}),
+                            make_cell("c", "power", {2, 0, 0})};
+  MotionOracle o2(make_body(plus));
+  const DockedState s2 = start_state(o2, site("a", Dir::pz), site("c", Dir::pz));
+  const Route r2 = plan_carry(o2, s2, "b", {1, 0, 1}, Rotation{});
+  EXPECT_EQ(r2.failure, PathFailure::body_breaks) << r2.reason;
+  EXPECT_EQ(r2.evaluations, 0u);
+}
+
+// ---- random bodies -----------------------------------------------------------------------------
+
+TEST(Path, RandomBodiesCrawlsVerifyOrFailWithAReason) {
+  std::mt19937_64 rng(test_args::seed(0x7a7bull));
+  const int cases = test_args::cases(8);
+  int found = 0, failed = 0;
+  for (int c = 0; c < cases; ++c) {
+    std::vector<Cell> cells;
+    switch (c % 4) {
+      case 0: cells = block(3, 3); break;
+      case 1: cells = block(4, 4); break;
+      case 2: cells = ell(4, 3); break;
+      default: cells = block(3, 2, 2); break;
+    }
+    const Configuration body = make_body(cells);
+    MotionOracle o(body, {}, {}, rng());
+    // Every free site, in a fixed order.
+    std::vector<Site> free;
+    for (const Cell& cell : cells)
+      for (Dir d : kDirs)
+        if (o.free_site(Site{cell.id, d})) free.push_back(Site{cell.id, d});
+    // A random docked start: a free site and a reachable free partner with a posture.
+    DockedState s;
+    for (int tries = 0; tries < 100; ++tries) {
+      const Site a = free[rng() % free.size()];
+      const auto targets = o.crawl_targets(a, a);
+      if (targets.empty()) continue;
+      const Site b = targets[rng() % targets.size()];
+      const auto q = o.docked_posture(a, b);
+      if (!q) continue;
+      s = DockedState{{a, b}, *q};
+      break;
+    }
+    ASSERT_FALSE(s.sites[0].cell.empty());
+    const Site goal = free[rng() % free.size()];
+    RouteOptions opt;
+    opt.max_evaluations = 150;
+    Timer t;
+    const Route r = plan_crawl(o, s, {goal}, opt);
+    count(r, t.ms());
+    if (r) {
+      ++found;
+      EXPECT_TRUE(verified(cells, s, r.steps)) << "case " << c;
+      EXPECT_TRUE(continuous(body, s, r.steps)) << "case " << c;
+      if (!r.steps.empty()) {
+        EXPECT_TRUE(r.steps.back().to == goal);
+      }
+    } else {
+      ++failed;
+      EXPECT_TRUE(r.failure == PathFailure::unreachable || r.failure == PathFailure::budget) << r.reason;
+      EXPECT_FALSE(r.reason.empty());
+      EXPECT_LE(r.evaluations, opt.max_evaluations);
+    }
+  }
+  std::cout << "[ path     ] random crawls: " << found << " found and verified, " << failed
+            << " failed with a reason\n";
+}
+
+TEST(Path, SameInputAndSeedGiveIdenticalSteps) {
+  const std::vector<Cell> cells = block(3, 3);
+  std::vector<Step> first;
+  for (int run = 0; run < 2; ++run) {
+    MotionOracle o(make_body(cells), {}, {}, 42);
+    const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+    const Route r = plan_crawl(o, s, {site("c22", Dir::nz)});
+    ASSERT_TRUE(r) << r.reason;
+    const Route c = plan_carry(o, s, "c22", {1, 1, 1}, Rotation{});
+    ASSERT_TRUE(c) << c.reason;
+    std::vector<Step> all = r.steps;
+    all.insert(all.end(), c.steps.begin(), c.steps.end());
+    if (run == 0)
+      first = all;
+    else
+      EXPECT_TRUE(same_steps(first, all));
+  }
+}
+
+TEST(Path, Figures) {
+  if (figures.routes == 0) GTEST_SKIP() << "no routes were planned in this run";
+  std::cout << "[ path     ] " << figures.routes << " searches: " << figures.steps << " motions, "
+            << figures.evaluations << " evaluations (" << double(figures.evaluations) / figures.routes
+            << " per search), " << figures.cache_hits << " cache hits, "
+            << figures.search_ms / std::max<std::size_t>(1, figures.evaluations) << " ms per evaluation\n";
+  SUCCEED();
+}
+
+}  // namespace
