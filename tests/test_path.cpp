@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <map>
@@ -382,7 +383,7 @@ TEST(Path, CarryRoutePassesVerify) {
 TEST(Path, RandomBodiesCrawlsVerifyOrFailWithAReason) {
   std::mt19937_64 rng(test_args::seed(0x7a7bull));
   const int cases = test_args::cases(8);
-  int found = 0, failed = 0;
+  int found = 0, failed = 0, budget = 0;
   for (int c = 0; c < cases; ++c) {
     std::vector<Cell> cells;
     switch (c % 4) {
@@ -426,13 +427,17 @@ TEST(Path, RandomBodiesCrawlsVerifyOrFailWithAReason) {
       }
     } else {
       ++failed;
+      budget += r.failure == PathFailure::budget;
+      if (std::getenv("CELLSAT_PATH_DEBUG"))
+        std::cout << "  case " << c << " from " << to_string(s.sites[0]) << ", " << to_string(s.sites[1]) << " to "
+                  << to_string(goal) << ": " << r.reason << " (" << r.expansions << " expanded)\n";
       EXPECT_TRUE(r.failure == PathFailure::unreachable || r.failure == PathFailure::budget) << r.reason;
       EXPECT_FALSE(r.reason.empty());
       EXPECT_LE(r.evaluations, opt.max_evaluations);
     }
   }
   std::cout << "[ path     ] random crawls: " << found << " found and verified, " << failed
-            << " failed with a reason\n";
+            << " failed with a reason (" << budget << " of them on the budget)\n";
 }
 
 TEST(Path, SameInputAndSeedGiveIdenticalSteps) {
