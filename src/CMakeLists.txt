@@ -21,6 +21,8 @@ add_library(cellsat STATIC
   joint/dock.cpp
   joint/motion.cpp
   joint/step.cpp
+  task/task.cpp
+  task/paper.cpp
   path/oracle.cpp
   path/search.cpp
 )
