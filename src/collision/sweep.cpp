@@ -416,6 +416,7 @@ class Sweeper {
     FclObject* query = cell_obj == a ? b : a;
     const WorldCell c = untag(cell_obj);
     if (c == d->skip[0] || c == d->skip[1]) return false;
+    if (misses_mesh_box(query, cell_obj)) return false;
     fcl::CollisionResultd r;
     if (fcl::collide(query, cell_obj, d->request, r) == 0) return false;
     if (d->exact) {
@@ -665,7 +666,7 @@ bool on_near(FclObject* a, FclObject* b, void* data, double& dist) {
   FclObject* cell_obj = untag(a) != kNoWorldCell ? a : b;
   FclObject* query = cell_obj == a ? b : a;
   const WorldCell c = untag(cell_obj);
-  if (c == d->skip) {
+  if (c == d->skip || mesh_farther_than(query, cell_obj, d->best)) {
     dist = d->best;
     return false;
   }

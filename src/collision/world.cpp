@@ -204,6 +204,10 @@ struct NearestData {
 
 bool nearest(FclObject* a, FclObject* b, void* data, double& dist) {
   auto* d = static_cast<NearestData*>(data);
+  if (mesh_farther_than(a, b, d->best) || mesh_farther_than(b, a, d->best)) {
+    dist = d->best;
+    return false;
+  }
   fcl::DistanceResultd result;
   double v = fcl::distance(a, b, d->request, result);
   if (v < 0) v = 0;  // FCL reports a penetration as a negative or zero distance
