@@ -125,7 +125,9 @@ void print_counts(const std::string& name, const TaskPlan& plan, const char* not
   std::cout << "[counts] " << name << note << ": tasks " << s.tasks << ", carries " << s.carries
             << ", group carries " << s.group_carries << ", cells moved " << s.cells_moved << ", cell moves "
             << s.cell_moves << " (melt " << s.melt << ", sort " << s.sort << ", grow " << s.grow << "), layers "
-            << s.layers << ", lower bound " << s.lower_bound_carries << "\n";
+            << s.layers << " of sizes";
+  for (const auto& l : plan.layers) std::cout << " " << l.size();
+  std::cout << ", lower bound " << s.lower_bound_carries << "\n";
 }
 
 // ---- random problems --------------------------------------------------------------
