@@ -25,6 +25,7 @@ add_library(cellsat STATIC
   task/paper.cpp
   path/oracle.cpp
   path/search.cpp
+  planner/planner.cpp
 )
 add_library(cellsat::cellsat ALIAS cellsat)
 target_include_directories(cellsat PUBLIC

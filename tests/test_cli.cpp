@@ -87,7 +87,7 @@ std::string config_yaml(const Configuration& c) {
 
 // Every example in data/examples/ is valid, and check prints its lower bound.
 TEST_F(Cli, CheckExamples) {
-  for (const char* name : {"sat16", "sat28", "sat128"}) {
+  for (const char* name : {"plate4", "sat16", "sat28", "sat128"}) {
     const Outcome r = invoke(example(name));
     EXPECT_EQ(r.status, 2) << "no subcommand is a usage error";
     const Outcome c = invoke("check " + example(name));
@@ -173,4 +173,37 @@ TEST_F(Cli, VerifyValidInvalidAndMalformed) {
   r = invoke("verify " + problem_path.string() + " " + junk.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(std::regex_search(r.err, std::regex("junk.json:[0-9]+:[0-9]+: "))) << r.err;
+}
+
+// plan: the smallest example is planned, verified and written; the file verifies again.
+// When no plan is found within the limits, the exit status is 1, the reason is on stderr
+// and no file (not even a partial one) is left behind. Bad input and an unknown planner
+// exit 2.
+TEST_F(Cli, PlanWritesAVerifiedPlanOrNothing) {
+  const fs::path out = dir_ / "plate4.json";
+  Outcome r = invoke("plan " + example("plate4") + " -o " + out.string() + " --seed 3");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("verified"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(out));
+  r = invoke("verify " + example("plate4") + " " + out.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  const auto plan = io::load_plan(out.string());
+  ASSERT_TRUE(plan) << plan.error.to_string();
+  EXPECT_EQ(plan->seed, 3u);
+  EXPECT_EQ(plan->planner, "paper");
+
+  const fs::path none = dir_ / "none.json";
+  r = invoke("plan " + example("sat16") + " -o " + none.string() + " --time-limit 0.000001");
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("time limit"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(none));
+  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path(), out) << "left behind: " << e.path();
+
+  r = invoke("plan " + example("plate4") + " -o " + none.string() + " --planner magic");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("magic"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(none));
+  r = invoke("plan " + (dir_ / "missing.yaml").string() + " -o " + none.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_FALSE(fs::exists(none));
 }

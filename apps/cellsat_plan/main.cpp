@@ -1,4 +1,5 @@
 // cellsat_plan: the command-line face of cellsat. Subcommands:
+//   plan PROBLEM -o PLAN  plan a problem, verify the plan, write it (atomically)
 //   check FILE            validate a catalog, configuration or problem and summarise it
 //   verify PROBLEM PLAN   replay a plan and check every invariant of DESIGN §5
 // Exit status: 0 ok, 1 no plan or invalid plan, 2 bad input, 3 internal error (a bug).
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "cellsat/io.hpp"
+#include "cellsat/planner.hpp"
 #include "cellsat/verify.hpp"
 
 namespace {
@@ -129,6 +131,65 @@ int verify_command(const std::string& problem_path, const std::string& plan_path
   return kOk;
 }
 
+struct PlanArgs {
+  std::string problem, out, planner = "paper";
+  std::uint64_t seed = 1;
+  double time_limit = 0.0;
+  bool no_verify = false;
+};
+
+std::string fixed(double v, int digits) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+int plan_command(const PlanArgs& a) {
+  const auto problem = io::load_problem(a.problem);
+  if (!problem) return bad_input(problem.error);
+  PlanOptions o;
+  o.planner = a.planner;
+  o.seed = a.seed;
+  o.time_limit_s = a.time_limit;
+  const PlanResult r = plan(*problem, o);
+  if (r.status == PlanStatus::unknown_planner || r.status == PlanStatus::invalid_problem) {
+    std::cerr << a.problem << ": " << r.message << "\n";
+    return kBadInput;
+  }
+  if (r.status == PlanStatus::internal) {
+    std::cerr << "cellsat_plan: internal error (please report): " << r.message << "\n";
+    return kInternalError;
+  }
+  if (!r) {
+    std::cerr << a.problem << ": no plan (" << to_string(r.status) << "): " << r.message << "\n";
+    return kInvalid;
+  }
+  const Plan& plan = *r.plan;
+  // A plan is written only once the verifier, replaying it from scratch, accepts it.
+  if (!a.no_verify) {
+    const VerifyReport report = verify(*problem, plan);
+    if (!report) {
+      const Violation& v = *report.violation;
+      std::cerr << "cellsat_plan: internal error (please report): the planned plan fails verification at step "
+                << v.step << ": " << to_string(v.invariant) << ": " << v.message << "\n";
+      return kInternalError;
+    }
+  }
+  if (auto d = io::write_plan(a.out, plan)) return bad_input(*d);
+  const PlanStats& s = plan.stats;
+  std::cout << a.out << ": plan for '" << problem->name << "' by planner '" << plan.planner << "' (seed " << plan.seed
+            << ")" << (a.no_verify ? "" : ", verified") << "\n"
+            << "  " << s.motions << " motions: " << s.carries << " carries, " << s.group_carries << " group carries, "
+            << s.crawls << " crawls; " << s.cells_moved << " cells moved (lower bound " << s.lower_bound_carries
+            << " carries)\n"
+            << "  duration " << fixed(s.duration_s, 1) << " s, min clearance " << fixed(s.min_clearance, 3)
+            << ", planning " << fixed(s.time_ms.total, 0) << " ms (task " << fixed(s.time_ms.task, 0) << ", path "
+            << fixed(s.time_ms.path, 0) << ")\n";
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -137,6 +198,16 @@ int main(int argc, char** argv) {
   std::string file, problem_path, plan_path;
   CLI::App* check_cmd = app.add_subcommand("check", "Validate a catalog, configuration, problem or plan file and summarise it");
   check_cmd->add_option("FILE", file, "The file to check")->required();
+  PlanArgs plan_args;
+  CLI::App* plan_cmd = app.add_subcommand("plan", "Plan a problem; the plan is verified, then written atomically");
+  plan_cmd->add_option("PROBLEM", plan_args.problem, "The problem file")->required();
+  plan_cmd->add_option("-o,--output", plan_args.out, "The plan file to write (JSON)")->required();
+  plan_cmd->add_option("--planner", plan_args.planner, "The planner: paper")->capture_default_str();
+  plan_cmd->add_option("--seed", plan_args.seed, "Seed of the random choices")->capture_default_str();
+  plan_cmd->add_option("--time-limit", plan_args.time_limit, "Seconds of planning at most (0: no limit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  plan_cmd->add_flag("--no-verify", plan_args.no_verify, "Write the plan without verifying it first");
   CLI::App* verify_cmd = app.add_subcommand("verify", "Replay a plan and check every invariant (exit 1 if invalid)");
   verify_cmd->add_option("PROBLEM", problem_path, "The problem file")->required();
   verify_cmd->add_option("PLAN", plan_path, "The plan file (JSON)")->required();
@@ -147,6 +218,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? kOk : kBadInput;
   }
   try {
+    if (*plan_cmd) return plan_command(plan_args);
     if (*check_cmd) return check(file);
     if (*verify_cmd) return verify_command(problem_path, plan_path);
   } catch (const std::exception& e) {

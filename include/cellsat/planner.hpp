@@ -1,0 +1,68 @@
+// The planner's entry point (DESIGN §6): from a problem to a plan, through the three
+// layers of the paper's Fig. 6 — task planning (which cell goes where, in what order),
+// path planning (the crawls and carries of each task, over docked arm states) and joint
+// planning (the rows of every motion, clearance-picked and collision-checked).
+//
+// One call, for embedding in flight-software prototypes: no exception escapes it, it does
+// no I/O and keeps no global state, its randomness comes from the explicit seed (the same
+// problem, options and seed give the same plan, byte for byte, but for time_ms), and it
+// honours a deadline and a stop callback between motion evaluations.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cellsat/joint.hpp"
+#include "cellsat/path.hpp"
+#include "cellsat/plan.hpp"
+#include "cellsat/problem.hpp"
+
+namespace cellsat {
+
+enum class PlanStatus : std::uint8_t {
+  ok,
+  invalid_problem,  // the problem does not validate (configurations, pairing, arm sites)
+  unknown_planner,  // PlanOptions::planner names no planner (see planner_names)
+  no_tasks,         // the task planner found no task sequence (message: why)
+  no_route,         // a task has no arm route within the budgets (message: which and why)
+  stopped,          // the stop callback asked to stop
+  time_limit,       // the deadline passed
+  internal,         // a bug: an exception or a check of our own failed (message: where)
+};
+std::string_view to_string(PlanStatus s);
+
+struct PlanOptions {
+  std::string planner = "paper";  // planner_names()
+  std::uint64_t seed = 1;
+  double time_limit_s = 0.0;      // wall-clock budget; 0: none
+  // Asked before every motion evaluation (and between tasks): true stops planning.
+  std::function<bool()> stop;
+  ArmModel arm;                   // the assembling cell (data/arm/default.yaml: the defaults)
+  JointPlanOptions joint;         // candidates per motion, lifts, row density
+  RouteOptions route;             // per-task search budgets (its `stop` is replaced by ours)
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::internal;
+  std::optional<Plan> plan;       // present exactly when status is ok
+  std::string message;            // empty when ok; otherwise a sentence a user can act on
+  std::size_t tasks_total = 0;    // tasks of the task plan (0 when there is none)
+  std::size_t tasks_done = 0;     // tasks turned into arm steps before the result
+  std::size_t evaluations = 0;    // motion evaluations paid for (cache hits excluded)
+  explicit operator bool() const { return status == PlanStatus::ok; }
+};
+
+// The planners `plan` knows, by name.
+std::vector<std::string_view> planner_names();
+
+// Plans `problem`. The plan's steps start from the initial configuration's arm sites, in
+// the posture of the first docking solution there; its stats are recounted from its steps
+// (lower bound from lower_bound_carries; time_ms measured).
+PlanResult plan(const Problem& problem, const PlanOptions& options = {});
+
+}  // namespace cellsat

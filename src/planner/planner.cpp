@@ -1,0 +1,193 @@
+// The planner's entry point: task plan → per task, the arm's route (crawls to a grip and
+// the carry) in the body as it stands → one plan. See include/cellsat/planner.hpp and
+// docs/paper-planner.md.
+#include "cellsat/planner.hpp"
+
+#include <chrono>
+#include <exception>
+#include <new>
+#include <utility>
+
+#include "cellsat/task.hpp"
+
+namespace cellsat {
+
+std::string_view to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::ok: return "ok";
+    case PlanStatus::invalid_problem: return "invalid problem";
+    case PlanStatus::unknown_planner: return "unknown planner";
+    case PlanStatus::no_tasks: return "no task plan";
+    case PlanStatus::no_route: return "no route";
+    case PlanStatus::stopped: return "stopped";
+    case PlanStatus::time_limit: return "time limit";
+    case PlanStatus::internal: return "internal error";
+  }
+  return "unknown";
+}
+
+std::vector<std::string_view> planner_names() { return {"paper"}; }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// SplitMix64: a task's seed from the plan's seed and the task's index, so that one task's
+// motions do not depend on how many draws the tasks before it made.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+PlanResult failed(PlanStatus s, std::string message) {
+  PlanResult r;
+  r.status = s;
+  r.message = std::move(message);
+  return r;
+}
+
+std::string task_text(const Problem& p, const Task& t, std::size_t index) {
+  std::string s = "task " + std::to_string(index + 1) + " (" + std::string(to_string(t.phase)) + ", ";
+  if (t.group()) {
+    s += "group of " + std::to_string(t.moves.size()) + " cells held by '" + p.initial.cell(t.moves[0].cell).id + "'";
+  } else {
+    s += "'" + p.initial.cell(t.moves[0].cell).id + "'";
+  }
+  const TaskMove& m = t.moves[0];
+  return s + " from " + to_string(m.from) + " to " + to_string(m.to) + ")";
+}
+
+class Planner {
+ public:
+  Planner(const Problem& problem, const PlanOptions& options) : p_(problem), opt_(options) {}
+
+  PlanResult run() {
+    const Clock::time_point t0 = Clock::now();
+    if (opt_.time_limit_s > 0.0)
+      deadline_ = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.time_limit_s));
+    if (auto why = check_problem()) return failed(PlanStatus::invalid_problem, *why);
+    if (opt_.planner != "paper")
+      return failed(PlanStatus::unknown_planner, "no planner named '" + opt_.planner + "' (known: paper)");
+
+    // 1. Task planning.
+    TaskResult tasks = plan_tasks_paper(p_);
+    const double task_ms = ms_since(t0);
+    if (!tasks) {
+      PlanResult r = failed(PlanStatus::no_tasks, tasks.failure ? tasks.failure->message : "no task plan");
+      return r;
+    }
+    const TaskPlan& tp = *tasks.plan;
+
+    // 2. Path (and joint) planning, task by task, in the body as it stands.
+    const Clock::time_point t1 = Clock::now();
+    Plan out;
+    out.planner = opt_.planner;
+    out.seed = opt_.seed;
+    out.placement = tp.placement;
+    out.arm = *p_.initial.arm;
+    PlanResult r;
+    r.tasks_total = tp.tasks.size();
+
+    BodyState state = initial_state(p_);
+    DockedState docked;
+    docked.sites = *p_.initial.arm;
+    {
+      MotionOracle oracle(p_.initial, opt_.arm, opt_.joint, opt_.seed);
+      const auto q = oracle.docked_posture(docked.sites[0], docked.sites[1]);
+      if (!q)
+        return failed(PlanStatus::invalid_problem, "no joint angles within the limits dock the arm at its initial sites " +
+                                                       to_string(docked.sites[0]) + " and " + to_string(docked.sites[1]));
+      docked.q = *q;
+    }
+
+    RouteOptions ro = opt_.route;
+    bool timed_out = false, stopped = false;
+    ro.stop = [&] {
+      if (opt_.stop && opt_.stop()) stopped = true;
+      if (deadline_ && Clock::now() >= *deadline_) timed_out = true;
+      return stopped || timed_out;
+    };
+
+    for (std::size_t i = 0; i < tp.tasks.size(); ++i) {
+      const Task& task = tp.tasks[i];
+      if (ro.stop()) break;
+      MotionOracle oracle(configuration_of(p_, state), opt_.arm, opt_.joint, mix(opt_.seed ^ mix(i)));
+      Route route;
+      const TaskMove& held = task.moves[0];
+      if (task.group()) {
+        route.failure = PathFailure::invalid_request;
+        route.reason = "group carries are not planned by the path layer yet";
+      } else {
+        route = plan_carry(oracle, docked, p_.initial.cell(held.cell).id, held.to, held.orientation, ro);
+      }
+      r.evaluations += route.evaluations;
+      if (!route) {
+        if (stopped || timed_out) break;
+        r.status = PlanStatus::no_route;
+        r.message = task_text(p_, task, i) + ": " + route.reason;
+        r.tasks_done = i;
+        return r;
+      }
+      for (Step& st : route.steps) out.steps.push_back(std::move(st));
+      docked = route.end;
+      apply_task(state, task);
+      r.tasks_done = i + 1;
+    }
+    if (stopped || timed_out) {
+      r.status = stopped ? PlanStatus::stopped : PlanStatus::time_limit;
+      r.message = (stopped ? std::string("stopped") : "the time limit of " + std::to_string(opt_.time_limit_s) +
+                                                          " s passed") +
+                  " after " + std::to_string(r.tasks_done) + " of " + std::to_string(r.tasks_total) + " tasks";
+      return r;
+    }
+
+    out.stats.lower_bound_carries = lower_bound_carries(p_).carries;
+    out.stats.time_ms.task = task_ms;
+    out.stats.time_ms.path = ms_since(t1);
+    out.stats.time_ms.joint = 0.0;  // joint planning runs inside path planning's edge evaluations: counted there
+    const PlanStats::TimeMs times = out.stats.time_ms;
+    const std::size_t lb = out.stats.lower_bound_carries;
+    out.stats = recount_stats(out, p_.initial.size());
+    out.stats.lower_bound_carries = lb;
+    out.stats.time_ms = times;
+    out.stats.time_ms.total = ms_since(t0);
+    r.status = PlanStatus::ok;
+    r.plan = std::move(out);
+    return r;
+  }
+
+ private:
+  const Problem& p_;
+  const PlanOptions& opt_;
+  std::optional<Clock::time_point> deadline_;
+
+  std::optional<std::string> check_problem() const {
+    if (auto d = p_.initial.validate(true)) return "initial configuration: " + d->message;
+    if (auto d = p_.expected.validate(false)) return "expected configuration: " + d->message;
+    if (auto d = validate(p_)) return d->message;
+    if (!p_.initial.arm) return "the initial configuration has no arm sites";
+    return std::nullopt;
+  }
+};
+
+}  // namespace
+
+PlanResult plan(const Problem& problem, const PlanOptions& options) {
+  try {
+    return Planner(problem, options).run();
+  } catch (const std::bad_alloc&) {
+    return failed(PlanStatus::internal, "out of memory");
+  } catch (const std::exception& e) {
+    return failed(PlanStatus::internal, std::string("planning failed: ") + e.what());
+  } catch (...) {
+    return failed(PlanStatus::internal, "planning failed with an unknown error");
+  }
+}
+
+}  // namespace cellsat

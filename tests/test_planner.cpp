@@ -1,0 +1,105 @@
+// The planner's entry point (include/cellsat/planner.hpp): what it promises a program that
+// embeds it — a status and a message instead of exceptions, a plan only when it is one the
+// verifier accepts, the stop callback and the deadline honoured, the same plan for the
+// same seed.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "cellsat/io.hpp"
+#include "cellsat/planner.hpp"
+#include "cellsat/verify.hpp"
+#include "support/plan_builder.hpp"
+
+namespace {
+
+using namespace cellsat;
+using plan_builder::make_body;
+using plan_builder::make_cell;
+
+// A 2 × 2 plate turned into a bar of four along x: small enough to plan in a test. With
+// one type, cells are interchangeable and the paper planner needs no sort.
+Problem small_problem(bool one_type = true) {
+  const char* t[] = {"controller", "computation", "navigation", "power"};
+  auto type = [&](int i) { return one_type ? "controller" : t[i]; };
+  std::vector<Cell> a = {make_cell("a", type(0), {0, 0, 0}), make_cell("b", type(1), {1, 0, 0}),
+                         make_cell("c", type(2), {0, 1, 0}), make_cell("d", type(3), {1, 1, 0})};
+  std::vector<Cell> b = {make_cell("a", type(0), {0, 0, 0}), make_cell("b", type(1), {1, 0, 0}),
+                         make_cell("c", type(2), {2, 0, 0}), make_cell("d", type(3), {3, 0, 0})};
+  Configuration initial = make_body(a, std::array<Site, 2>{Site{"a", Dir::pz}, Site{"d", Dir::pz}});
+  // Expected cells without ids: any cell of the type will do.
+  return plan_builder::make_problem(std::move(initial), plan_builder::expected_from(make_body(b), Placement{}, false));
+}
+
+TEST(Planner, KnowsThePaperPlanner) {
+  const auto names = planner_names();
+  ASSERT_FALSE(names.empty());
+  EXPECT_EQ(names[0], "paper");
+  PlanOptions o;
+  o.planner = "magic";
+  const PlanResult r = plan(small_problem(), o);
+  EXPECT_EQ(r.status, PlanStatus::unknown_planner);
+  EXPECT_FALSE(r.plan);
+  EXPECT_NE(r.message.find("magic"), std::string::npos) << r.message;
+}
+
+// A problem the io layer would reject still gets an answer, not an exception.
+TEST(Planner, InvalidProblemIsAStatus) {
+  Problem p = small_problem();
+  p.initial.arm.reset();
+  const PlanResult r = plan(p, {});
+  EXPECT_EQ(r.status, PlanStatus::invalid_problem);
+  EXPECT_FALSE(r.plan);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_EQ(to_string(r.status), "invalid problem");
+}
+
+// The stop callback is asked before any motion is evaluated: stopping at once costs no
+// evaluation and gives no plan.
+TEST(Planner, StopCallbackIsHonoured) {
+  PlanOptions o;
+  int asked = 0;
+  o.stop = [&] { return ++asked > 0; };
+  const PlanResult r = plan(small_problem(), o);
+  EXPECT_EQ(r.status, PlanStatus::stopped);
+  EXPECT_FALSE(r.plan);
+  EXPECT_EQ(r.evaluations, 0u);
+  EXPECT_GE(asked, 1);
+  EXPECT_GT(r.tasks_total, 0u);
+  EXPECT_EQ(r.tasks_done, 0u);
+}
+
+TEST(Planner, DeadlineIsHonoured) {
+  PlanOptions o;
+  o.time_limit_s = 1e-9;
+  const PlanResult r = plan(small_problem(), o);
+  EXPECT_EQ(r.status, PlanStatus::time_limit);
+  EXPECT_FALSE(r.plan);
+  EXPECT_NE(r.message.find("time limit"), std::string::npos) << r.message;
+}
+
+// The property that matters: a plan is returned only as one the verifier, replaying it
+// from scratch, accepts; and the same seed gives the same plan (time_ms aside).
+TEST(Planner, SmallProblemPlanPassesVerify) {
+  const Problem p = small_problem();
+  const PlanResult r = plan(p, {});
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  const VerifyReport v = verify(p, *r.plan);
+  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  EXPECT_EQ(r.tasks_done, r.tasks_total);
+  EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
+  // Steps are continuous: when the base stays, a step starts where the last one ended.
+  for (std::size_t s = 1; s < r.plan->steps.size(); ++s)
+    if (r.plan->steps[s].base == r.plan->steps[s - 1].base)
+      EXPECT_EQ(r.plan->steps[s].joints.q.front(), r.plan->steps[s - 1].joints.q.back()) << "step " << s;
+  const PlanResult again = plan(p, {});
+  ASSERT_TRUE(again);
+  Plan a = *r.plan, b = *again.plan;
+  a.stats.time_ms = b.stats.time_ms = {};
+  EXPECT_EQ(io::plan_to_json(a), io::plan_to_json(b));
+}
+
+}  // namespace
