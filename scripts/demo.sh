@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
-# The demo: sets the machine up (Release, apps only), then checks the 16-cell example
-# problem with cellsat_plan and prints its summary.
+# The demo: sets the machine up (Release, apps only), checks the example problem, plans it
+# with the paper's planner, and verifies the plan file it wrote, printing each summary.
 #
-#   bash scripts/demo.sh [PROBLEM.yaml]     (default: data/examples/sat16/problem.yaml)
+#   bash scripts/demo.sh [PROBLEM.yaml]     (default: data/examples/plate4/problem.yaml)
 #
-# Environment: BUILD_DIR (default build), CELLSAT_JOBS (compile jobs).
-# Exit status: cellsat_plan's (0 ok, 1 invalid plan, 2 bad input), or 2 when the build
-# or the example is missing.
+# The default is the smallest example, which the pipeline plans end to end today; the
+# larger ones (data/examples/sat16, sat28, sat128) still fail in path planning, which
+# cannot yet park and regrip a cell carried farther than one reach (see README).
+# Environment: BUILD_DIR (default build), CELLSAT_JOBS (compile jobs), PLAN_OUT (the plan
+# file; default $BUILD_DIR/demo-plan.json), TIME_LIMIT (seconds of planning, default 600).
+# Exit status: cellsat_plan's (0 ok, 1 no plan or invalid plan, 2 bad input), or 2 when
+# the build or the example is missing.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 build_dir="${BUILD_DIR:-build}"
-problem="${1:-data/examples/sat16/problem.yaml}"
+problem="${1:-data/examples/plate4/problem.yaml}"
+plan_out="${PLAN_OUT:-$build_dir/demo-plan.json}"
 
 echo "== cellsat demo: build (Release, $build_dir/)"
 bash scripts/setup.sh --build-dir "$build_dir" --build-type Release
@@ -24,18 +29,21 @@ if [[ ! -x "$plan_bin" ]]; then
   exit 2
 fi
 if [[ ! -f "$problem" ]]; then
-  echo "demo.sh: $problem does not exist (yet): the example problems are not in the tree" >&2
+  echo "demo.sh: $problem does not exist" >&2
   exit 2
 fi
 
-# When the planner lands, this becomes: plan the problem into a plan file, then
-# `cellsat_plan verify PROBLEM PLAN` on it, and print both summaries.
-echo "== cellsat_plan check $problem"
-status=0
-"$plan_bin" check "$problem" || status=$?
-if [[ "$status" -eq 0 ]]; then
-  echo "== demo: ok"
-else
-  echo "== demo: cellsat_plan check exited with status $status" >&2
-fi
-exit "$status"
+run() {
+  echo "== cellsat_plan $*"
+  local status=0
+  "$plan_bin" "$@" || status=$?
+  if [[ "$status" -ne 0 ]]; then
+    echo "== demo: cellsat_plan $1 exited with status $status" >&2
+    exit "$status"
+  fi
+}
+
+run check "$problem"
+run plan "$problem" -o "$plan_out" --time-limit "${TIME_LIMIT:-600}"
+run verify "$problem" "$plan_out"
+echo "== demo: ok (plan in $plan_out)"
