@@ -378,6 +378,108 @@ TEST(Path, CarryRoutePassesVerify) {
   EXPECT_EQ(r2.evaluations, 0u);
 }
 
+// A rigid group of two cells (c22 and c12 beside it) moves so that c22 lands on c11 and c12
+// on c01: one carry_group step listing both cells, which passes the verifier.
+TEST(Path, GroupCarryPassesVerify) {
+  const std::vector<Cell> cells = block(3, 3);
+  const Configuration body = make_body(cells);
+  MotionOracle o(body, {}, {}, 3);
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  Timer t;
+  const Route r = plan_group_carry(o, s, {"c22", "c12"}, {1, 2, 1}, Rotation{});
+  count(r, t.ms());
+  ASSERT_TRUE(r) << r.reason;
+  const Step& last = r.steps.back();
+  EXPECT_EQ(last.op, StepOp::carry_group);
+  ASSERT_EQ(last.moved.size(), 2u);
+  EXPECT_EQ(last.moved[0].cell, "c22");
+  EXPECT_EQ(last.moved[0].at, (Vec3i{1, 2, 1}));
+  EXPECT_EQ(last.moved[1].cell, "c12");
+  EXPECT_EQ(last.moved[1].at, (Vec3i{0, 2, 1}));
+  EXPECT_TRUE(last.from.cell == "c22" || last.from.cell == "c12");
+  EXPECT_NE(last.base.cell, "c22");
+  EXPECT_NE(last.base.cell, "c12");
+  EXPECT_TRUE(verified(cells, s, r.steps));
+  EXPECT_TRUE(continuous(body, s, r.steps));
+  std::cout << "[ path     ] group carry {c22, c12} to [1, 2, 1]: " << r.steps.size() << " motions, " << r.evaluations
+            << " evaluations, " << t.ms() << " ms\n";
+  // The oracle's group edge directly, and its cache.
+  const std::size_t before = o.stats().evaluations, hits = o.stats().cache_hits;
+  const StepOutcome& again =
+      o.carry_group(last.base, last.from, {"c22", "c12"}, {1, 2, 1}, Rotation{}, last.joints.q.front());
+  ASSERT_TRUE(again) << again.reason;
+  EXPECT_EQ(o.stats().evaluations, before);
+  EXPECT_EQ(o.stats().cache_hits, hits + 1);
+  EXPECT_TRUE(same_steps({*again.step}, {last}));
+  // Refused before any motion: a group that is not connected among itself, a group whose
+  // removal cuts the body, a landing that overlaps a staying cell.
+  const Route r2 = plan_group_carry(o, s, {"c22", "c00"}, {1, 1, 1}, Rotation{});
+  EXPECT_EQ(r2.failure, PathFailure::invalid_request) << r2.reason;
+  const std::vector<Cell> row = block(4, 1);
+  MotionOracle o3(make_body(row));
+  const DockedState s3 = start_state(o3, site("c00", Dir::pz), site("c30", Dir::pz));
+  const Route r3 = plan_group_carry(o3, s3, {"c10", "c20"}, {1, 0, 1}, Rotation{});
+  EXPECT_EQ(r3.failure, PathFailure::body_breaks) << r3.reason;
+  EXPECT_EQ(r3.evaluations, 0u);
+  const Route r4 = plan_group_carry(o, s, {"c22", "c12"}, {1, 1, 0}, Rotation{});
+  EXPECT_EQ(r4.failure, PathFailure::invalid_request) << r4.reason;
+  EXPECT_EQ(o3.stats().evaluations, 0u);
+}
+
+// Carrying the end cell of a 1×8 bar to the far end, one past the other end cell: no free
+// site of the bar reaches both the cell and the landing, so no single carry exists (refused
+// by the reach table, no evaluation). With a park the cell is set down part way, the arm
+// regrips it, and carries it on; the whole route passes the verifier.
+TEST(Path, ParkAndRegripPassesVerify) {
+  const std::vector<Cell> cells = block(8, 1);
+  const DockedState s0 = [&] {
+    MotionOracle o(make_body(cells));
+    return start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  }();
+  {
+    MotionOracle o(make_body(cells), {}, {}, 7);
+    RouteOptions none;
+    none.max_parks = 0;
+    const Route r = plan_carry(o, s0, "c00", {8, 0, 0}, Rotation{}, none);
+    EXPECT_EQ(r.failure, PathFailure::not_reachable) << r.reason;
+    EXPECT_EQ(r.evaluations, 0u);
+    EXPECT_FALSE(r.reason.empty());
+  }
+  std::vector<Step> first;
+  for (int run = 0; run < 2; ++run) {
+    MotionOracle o(make_body(cells), {}, {}, 7);
+    Timer t;
+    const Route r = plan_carry(o, s0, "c00", {8, 0, 0}, Rotation{});
+    if (run == 0) count(r, t.ms());
+    ASSERT_TRUE(r) << r.reason;
+    EXPECT_EQ(r.parks, 1u);
+    const auto carries = std::count_if(r.steps.begin(), r.steps.end(), [](const Step& st) { return st.op == StepOp::carry; });
+    EXPECT_EQ(carries, 2);
+    EXPECT_EQ(r.steps.back().moved.at(0).at, (Vec3i{8, 0, 0}));
+    EXPECT_TRUE(verified(cells, s0, r.steps));
+    if (run == 0) {
+      first = r.steps;
+      std::cout << "[ path     ] 1x8 bar, c00 to [8, 0, 0] with a park at " << to_string(std::find_if(r.steps.begin(), r.steps.end(), [](const Step& st) { return !st.moved.empty(); })->moved[0].at)
+                << ": " << r.steps.size() << " motions, " << r.evaluations << " evaluations, " << t.ms() << " ms\n";
+    } else {
+      EXPECT_TRUE(same_steps(first, r.steps));  // deterministic across runs
+    }
+  }
+  // A target the reach table allows from some base but no motion achieves within the
+  // direct search's share: parked instead (1x6 bar, c00 to [6, 0, 0]).
+  const std::vector<Cell> bar6 = block(6, 1);
+  MotionOracle o6(make_body(bar6), {}, {}, 7);
+  const DockedState s6 = start_state(o6, site("c00", Dir::pz), site("c10", Dir::pz));
+  Timer t6;
+  const Route r6 = plan_carry(o6, s6, "c00", {6, 0, 0}, Rotation{});
+  count(r6, t6.ms());
+  ASSERT_TRUE(r6) << r6.reason;
+  EXPECT_LE(r6.evaluations, RouteOptions{}.max_evaluations);
+  EXPECT_TRUE(verified(bar6, s6, r6.steps));
+  std::cout << "[ path     ] 1x6 bar, c00 to [6, 0, 0]: " << r6.steps.size() << " motions, " << r6.parks << " park(s), "
+            << r6.evaluations << " evaluations, " << t6.ms() << " ms\n";
+}
+
 // ---- random bodies -----------------------------------------------------------------------------
 
 TEST(Path, RandomBodiesCrawlsVerifyOrFailWithAReason) {
@@ -469,3 +571,4 @@ TEST(Path, Figures) {
 }
 
 }  // namespace
+

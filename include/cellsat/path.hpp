@@ -125,13 +125,24 @@ class MotionOracle {
   // lands at `at` in exactly `orientation`; the base end at `base` stays.
   const StepOutcome& carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
                            const Joints& start);
+  // A group carry (op carry_group): `cells` is a rigid group of cells connected among
+  // themselves; cells[0] is its reference and lands at `at` in exactly `orientation`, every
+  // other cell moves with it rigidly. The end at `grip` holds one of them by a free face; the
+  // base end stands on a cell outside the group. The body must hold together without the
+  // group and after landing; no group cell lands where the base end sits; the moving end
+  // faces neither a cell nor the base end after landing. Step::moved lists every group
+  // cell, in the order of `cells`, with its new position and orientation. A group of one
+  // cell is the same as carry() with that orientation (op carry).
+  const StepOutcome& carry_group(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,
+                                 const Rotation& orientation, const Joints& start);
+  const JointPlanOptions& joint_options() const { return options_; }
 
  private:
   const StepOutcome& remember(std::string key, StepOutcome outcome);
   StepOutcome evaluate_crawl(const Site& base, const Site& from, const Site& to, const Joints& start,
                              std::uint64_t seed);
-  StepOutcome evaluate_carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
-                             const Joints& start, std::uint64_t seed);
+  StepOutcome evaluate_carry(const Site& base, const Site& grip, const std::vector<CellIndex>& group, Vec3i at,
+                             const Rotation& orientation, const Joints& start, std::uint64_t seed);
 
   Configuration body_;
   ArmModel arm_;
@@ -150,6 +161,14 @@ struct RouteOptions {
   std::size_t max_expansions = 5000;   // docked states whose edges are enumerated
   std::size_t max_evaluations = 400;   // new motion evaluations (cache hits are free)
   std::function<bool()> stop;          // asked before every evaluation: true stops the search
+  // plan_carry: when no single carry lands the cell, it may be set down this many times on
+  // an intermediate park position and regripped (0: never park).
+  int max_parks = 1;
+  std::size_t park_candidates = 6;     // park positions tried per park (nearest the middle first)
+  // With parks allowed, the single-carry search may use this many evaluations of
+  // max_evaluations before parking is tried instead (a carry the reach table allows but no
+  // motion achieves otherwise spends the whole budget proving it).
+  std::size_t direct_evaluations = 100;
 };
 
 struct Route {
@@ -162,6 +181,7 @@ struct Route {
   std::size_t edges_popped = 0;
   std::size_t evaluations = 0;  // new motion evaluations this search paid for
   std::size_t cache_hits = 0;
+  std::size_t parks = 0;        // plan_carry: intermediate parks in the route
   bool ok() const { return failure == PathFailure::none; }
   explicit operator bool() const { return ok(); }
 };
@@ -173,13 +193,28 @@ struct Route {
 Route plan_crawl(MotionOracle& oracle, const DockedState& start, const std::vector<Site>& goals,
                  const RouteOptions& options = {});
 
-// The crawls and the one carry that put cell `cell` at `at` in an orientation equivalent
-// to `orientation` under its type's symmetry group, fewest motions first. The carry is
-// held by a free grip face, from a base end not on the cell; the body must hold together
-// without the cell and after landing; the cell lands neither where the base end sits nor
-// so that the moving end would face it. When no single carry works, the route fails
-// (parking and regripping are not done here).
+// The crawls and carries that put cell `cell` at `at` in an orientation equivalent to
+// `orientation` under its type's symmetry group, fewest motions first. A carry is held by a
+// free grip face, from a base end not on the cell; the body must hold together without the
+// cell and after landing; the cell lands neither where the base end sits nor so that the
+// moving end would face it. First a single carry is searched for (refused at once, without
+// an evaluation, when the reach table lets no free site of the body reach both a grip face
+// and the landing: PathFailure::not_reachable). When no single carry works and
+// options.max_parks > 0, the cell is parked: carried to a free position next to the body
+// (valid body, reachable, nearest the middle of the way first, options.park_candidates of
+// them tried), and the search goes on from there in the parked body (crawls, a regrip by
+// any free face, from any base), up to max_parks times. Route::parks counts the parks;
+// max_evaluations covers the whole route.
 Route plan_carry(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
                  const Rotation& orientation, const RouteOptions& options = {});
+
+// The crawls and the one group carry (op carry_group) that move the rigid group `cells`
+// (connected among themselves; cells[0] the reference) so that cells[0] lands at `at` in
+// exactly `orientation` (a group has no symmetry to use) and the others move with it. The
+// arm grips any free face of any group cell, from a base outside the group; the body holds
+// together without the group and after landing; functional faces stay clear. No parking.
+// One cell: plan_carry without parks.
+Route plan_group_carry(MotionOracle& oracle, const DockedState& start, const std::vector<std::string>& cells, Vec3i at,
+                       const Rotation& orientation, const RouteOptions& options = {});
 
 }  // namespace cellsat

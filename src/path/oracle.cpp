@@ -229,7 +229,57 @@ const StepOutcome& MotionOracle::carry(const Site& base, const Site& grip, Vec3i
   }
   StepOutcome o;
   try {
-    o = evaluate_carry(base, grip, at, orientation, start, edge_seed(seed_, key));
+    const CellIndex x = body_.find(grip.cell);
+    if (x == kNoCell)
+      o = fail(PathFailure::invalid_request, "a site of the carry is on a cell that is not in the body");
+    else
+      o = evaluate_carry(base, grip, {x}, at, orientation, start, edge_seed(seed_, key));
+  } catch (const std::exception& e) {
+    o = fail(PathFailure::motion, std::string("internal error: ") + e.what(), MotionFailure::internal);
+  } catch (...) {
+    o = fail(PathFailure::motion, "internal error", MotionFailure::internal);
+  }
+  return remember(std::move(key), std::move(o));
+}
+
+const StepOutcome& MotionOracle::carry_group(const Site& base, const Site& grip, const std::vector<std::string>& cells,
+                                             Vec3i at, const Rotation& orientation, const Joints& start) {
+  if (cells.size() == 1 && cells[0] == grip.cell) return carry(base, grip, at, orientation, start);
+  std::string key = "group|";
+  put_site(key, base);
+  put_site(key, grip);
+  for (const std::string& c : cells) {
+    key += c;
+    key += '\x1e';
+  }
+  key += "|" + to_string(at) + "|" + std::to_string(orientation.index()) + "|";
+  put_joints(key, start);
+  if (auto it = cache_.find(key); it != cache_.end()) {
+    ++stats_.cache_hits;
+    return it->second;
+  }
+  StepOutcome o;
+  try {
+    std::vector<CellIndex> group;
+    std::vector<bool> seen(body_.size(), false);
+    bool ok = !cells.empty();
+    std::string bad;
+    for (const std::string& c : cells) {
+      const CellIndex i = body_.find(c);
+      if (i == kNoCell || seen[i]) {
+        ok = false;
+        bad = c;
+        break;
+      }
+      seen[i] = true;
+      group.push_back(i);
+    }
+    if (!ok)
+      o = fail(PathFailure::invalid_request,
+               cells.empty() ? std::string("the group is empty")
+                             : "the group names '" + bad + "', which is not in the body or is named twice");
+    else
+      o = evaluate_carry(base, grip, group, at, orientation, start, edge_seed(seed_, key));
   } catch (const std::exception& e) {
     o = fail(PathFailure::motion, std::string("internal error: ") + e.what(), MotionFailure::internal);
   } catch (...) {
@@ -289,40 +339,70 @@ StepOutcome MotionOracle::evaluate_crawl(const Site& base, const Site& from, con
   return o;
 }
 
-StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
-                                         const Joints& start, std::uint64_t seed) {
+// The group `group` (indices; group[0] the reference, landing at `at` in `orientation`)
+// moves rigidly with the end docked at `grip` (on one of its cells). One cell: a carry.
+StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, const std::vector<CellIndex>& group,
+                                         Vec3i at, const Rotation& orientation, const Joints& start,
+                                         std::uint64_t seed) {
   const CellIndex b = body_.find(base.cell), x = body_.find(grip.cell);
   if (b == kNoCell || x == kNoCell)
     return fail(PathFailure::invalid_request, "a site of the carry is on a cell that is not in the body");
-  if (b == x) return fail(PathFailure::invalid_request, "the base end stands on the carried cell");
+  std::vector<bool> in_group(body_.size(), false);
+  for (CellIndex i : group) in_group[i] = true;
+  const bool single = group.size() == 1;
+  const std::string what = single ? "'" + body_.cell(x).id + "'" : "the group of '" + body_.cell(group[0]).id + "'";
+  if (!in_group[x]) return fail(PathFailure::invalid_request, "the grip " + quoted(grip) + " is not on a group cell");
+  if (in_group[b]) return fail(PathFailure::invalid_request, "the base end stands on the carried cell");
   const Vec3i base_end = front_of(body_, b, base.face);
   if (!free_site(base) || !free_site(grip, base_end))
     return fail(PathFailure::invalid_request, "the docked sites " + quoted(base) + " and " + quoted(grip) + " are not free");
   const Cell& held = body_.cell(x);
-  if (at != held.at && body_.occupied(at))
-    return fail(PathFailure::invalid_request, "the landing position " + to_string(at) + " is occupied");
-  if (at == base_end)
-    return fail(PathFailure::invalid_request, "the cell would land where the base end sits, " + to_string(at));
-  const Dir landing_face = orientation.apply(held.orientation.inverse().apply(grip.face));
-  const Vec3i moving_end = step(at, landing_face);
+  const Cell& ref = body_.cell(group[0]);
+  // The rigid motion: D turns the reference's orientation into `orientation`, positions
+  // turn about the reference's centre and follow it to `at`.
+  const Rotation D = orientation * ref.orientation.inverse();
+  const auto moved_at = [&](const Cell& c) { return at + D.apply(c.at - ref.at); };
+  const Vec3i held_at = moved_at(held);
+  const Rotation held_orientation = D * held.orientation;
+  const Dir landing_face = D.apply(grip.face);
+  const Vec3i moving_end = step(held_at, landing_face);
   if (moving_end == base_end)
     return fail(PathFailure::invalid_request, "after landing the moving end would sit where the base end is");
+  std::vector<MovedCell> moved;
+  bool moves = false;
+  for (CellIndex i : group) {
+    const Cell& c = body_.cell(i);
+    const Vec3i p = moved_at(c);
+    const Rotation r = D * c.orientation;
+    moves = moves || p != c.at || r != c.orientation;
+    if (p == base_end)
+      return fail(PathFailure::invalid_request, "'" + c.id + "' would land where the base end sits, " + to_string(p));
+    const CellIndex there = body_.at(p);
+    if (there != kNoCell && !in_group[there])
+      return fail(PathFailure::invalid_request, "the landing position " + to_string(p) + " of '" + c.id +
+                                                    "' is occupied by '" + body_.cell(there).id + "'");
+    moved.push_back(MovedCell{c.id, p, r});
+  }
+  if (!moves) return fail(PathFailure::invalid_request, "the carry moves nothing");
   {
-    std::vector<bool> removed(body_.size(), false);
-    removed[x] = true;
-    if (!body_.is_connected(removed))
-      return fail(PathFailure::body_breaks, "without '" + held.id + "' the body falls apart");
+    if (!single) {
+      std::vector<bool> outside(body_.size(), true);
+      for (CellIndex i : group) outside[i] = false;
+      CellIndex count = 0;
+      body_.components(outside, &count);
+      if (count != 1) return fail(PathFailure::invalid_request, "the group's cells are not connected among themselves");
+    }
+    if (!body_.is_connected(in_group)) return fail(PathFailure::body_breaks, "without " + what + " the body falls apart");
     Configuration after(body_.catalog_ptr());
-    for (CellIndex i = 0; i < body_.size(); ++i) {
-      Cell c = body_.cell(i);
-      if (i == x) {
-        c.at = at;
-        c.orientation = orientation;
-      }
+    for (CellIndex i = 0; i < body_.size(); ++i)
+      if (!in_group[i] && after.add(body_.cell(i))) return fail(PathFailure::invalid_request, "the body overlaps itself");
+    for (std::size_t k = 0; k < group.size(); ++k) {
+      Cell c = body_.cell(group[k]);
+      c.at = moved[k].at;
+      c.orientation = moved[k].orientation;
       if (after.add(std::move(c))) return fail(PathFailure::invalid_request, "the landing overlaps a cell");
     }
-    if (auto d = after.validate(false))
-      return fail(PathFailure::body_breaks, "after landing '" + held.id + "': " + d->message);
+    if (auto d = after.validate(false)) return fail(PathFailure::body_breaks, "after landing " + what + ": " + d->message);
     if (after.occupied(moving_end))
       return fail(PathFailure::invalid_request, "after landing the grip face faces a cell");
   }
@@ -332,51 +412,59 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, Vec
   if (!arm_.within_limits(start) || !docks_at(end_start, held.at, grip.face))
     return fail(PathFailure::invalid_request, "the start posture is not docked at " + quoted(grip));
   const Eigen::Isometry3d held_pose = cell_pose(held.at, held.orientation);
-  const auto goal = carry_goal(end_start, held_pose, at, orientation);
-  if (!goal || goal->to_cell != at || goal->to_face != landing_face)
+  const auto goal = carry_goal(end_start, held_pose, held_at, held_orientation);
+  if (!goal || goal->to_cell != held_at || goal->to_face != landing_face)
     return fail(PathFailure::invalid_request, "the carry's landing pose is not on the lattice");
-  if (!reach_.reachable(bat, base.face, at, landing_face, true)) {
+  if (!reach_.reachable(bat, base.face, held_at, landing_face, true)) {
     ++stats_.reach_rejections;
     return fail(PathFailure::not_reachable,
-                "landing '" + held.id + "' at " + to_string(at) + " is out of the arm's reach from " + quoted(base));
+                "landing " + what + " at " + to_string(at) + " is out of the arm's reach from " + quoted(base));
   }
   StepMotionRequest r;
   r.base_cell = bat;
   r.base_face = base.face;
   r.from_cell = held.at;
   r.from_face = grip.face;
-  r.to_cell = at;
+  r.to_cell = held_at;
   r.to_face = landing_face;
   r.start = start;
   r.end_rotation = goal->end_rotation;
-  r.payload_world.push_back(held_pose);
   MotionScene scene;
   scene.world = world_.get();
   scene.base_cell = b;
-  scene.load_ids.push_back(held.id);
-  scene.load_meshes.push_back(body_.type_of(x).mesh_geometry);
-  // The world without the carried cell, for this evaluation only.
-  world_->remove_cell(x);
+  for (CellIndex i : group) {
+    const Cell& c = body_.cell(i);
+    r.payload_world.push_back(cell_pose(c.at, c.orientation));
+    scene.load_ids.push_back(c.id);
+    scene.load_meshes.push_back(body_.type_of(i).mesh_geometry);
+  }
+  // The world without the carried cells, for this evaluation only.
   struct Restore {
     CollisionWorld* w;
-    WorldCell c;
-    Vec3i at;
-    Rotation o;
-    ~Restore() { w->restore_cell(c, at, o); }
-  } restore{world_.get(), x, held.at, held.orientation};
+    const Configuration& body;
+    std::vector<CellIndex> cells;
+    ~Restore() {
+      for (CellIndex i : cells) w->restore_cell(i, body.cell(i).at, body.cell(i).orientation);
+    }
+  } restore{world_.get(), body_, {}};
+  for (CellIndex i : group) {
+    world_->remove_cell(i);
+    restore.cells.push_back(i);
+  }
   ++stats_.evaluations;
   CheckedMotionResult m = plan_checked_step_motion(arm_, r, scene, options_, seed);
   if (!m)
     return fail(PathFailure::motion,
-                "carry of '" + held.id + "' to " + to_string(at) + " from base " + quoted(base) + ": " + m.reason,
+                std::string(single ? "carry" : "group carry") + " of " + what + " to " + to_string(at) +
+                    " from base " + quoted(base) + ": " + m.reason,
                 m.failure);
   StepOutcome o;
   Step st;
-  st.op = StepOp::carry;
+  st.op = single ? StepOp::carry : StepOp::carry_group;
   st.base = base;
   st.from = grip;
   st.to = Site{held.id, landing_face};
-  st.moved.push_back(MovedCell{held.id, at, orientation});
+  st.moved = std::move(moved);
   st.clearance = m.motion->clearance;
   st.joints = std::move(m.motion->motion.candidates[m.motion->motion.chosen].rows);
   o.step = std::move(st);

@@ -7,6 +7,7 @@
 #include <exception>
 #include <limits>
 #include <queue>
+#include <tuple>
 #include <unordered_map>
 #include <utility>
 
@@ -32,12 +33,14 @@ struct Edge {
   int base_end = 0;
   Site to;
   bool final = false;  // the carry
+  double near = 0.0;   // tie-break among equal f and g: distance left to a goal, smaller first
 };
 
 struct EdgeOrder {
   bool operator()(const Edge& a, const Edge& b) const {  // true: a after b
     if (a.f != b.f) return a.f > b.f;
     if (a.g != b.g) return a.g < b.g;  // deeper first
+    if (a.near != b.near) return a.near > b.near;  // closer to a goal first
     return a.seq > b.seq;
   }
 };
@@ -53,11 +56,46 @@ class Search {
 
   // Goal sites (the crawl's goals, or the carry's grip faces).
   std::vector<Site> goals;
-  // The carry: set for plan_carry.
+  // The carry: set for plan_carry and plan_group_carry. group[0] is the reference cell
+  // (the only one for a carry); it lands at `at` in one of `landings`.
   bool carrying = false;
-  std::string cell;
+  std::vector<std::string> group;
   Vec3i at;
   std::vector<Rotation> landings;
+
+  // Whether the reach table lets the arm stand on `base` with the moving end on `grip`, and
+  // land the group from `base` in one of the landings: the kinematic filter of a carry.
+  bool carry_base(const Site& grip, const Site& base) const {
+    return carry_base_in(o_.body(), o_.reach(), group, at, landings, grip, base);
+  }
+  static bool carry_base_in(const Configuration& body, const ReachTable& reach, const std::vector<std::string>& group,
+                            Vec3i at, const std::vector<Rotation>& landings, const Site& grip, const Site& base) {
+    if (std::find(group.begin(), group.end(), base.cell) != group.end()) return false;
+    const CellIndex bi = body.find(base.cell), gi = body.find(grip.cell), ri = body.find(group.front());
+    if (bi == kNoCell || gi == kNoCell || ri == kNoCell) return false;
+    const Vec3i bat = body.cell(bi).at;
+    const Cell& g = body.cell(gi);
+    const Cell& ref = body.cell(ri);
+    if (!reach.reachable(bat, base.face, g.at, grip.face)) return false;
+    for (const Rotation& r : landings) {
+      const Rotation D = r * ref.orientation.inverse();
+      if (reach.reachable(bat, base.face, at + D.apply(g.at - ref.at), D.apply(grip.face), true)) return true;
+    }
+    return false;
+  }
+  // Whether any free site of `body` is a carry base for one of `grips`.
+  static bool any_carry_base(const Configuration& body, const ReachTable& reach, const std::vector<std::string>& group,
+                             Vec3i at, const std::vector<Rotation>& landings, const std::vector<Site>& grips) {
+    for (const Cell& c : body.cells())
+      for (Dir d : kDirs) {
+        const CellIndex i = body.find(c.id);
+        if (!body.has_interface(i, d) || body.occupied(step(c.at, d))) continue;
+        const Site b{c.id, d};
+        for (const Site& g : grips)
+          if (carry_base_in(body, reach, group, at, landings, g, b)) return true;
+      }
+    return false;
+  }
 
   Route run(const DockedState& start) {
     Route r;
@@ -89,6 +127,10 @@ class Search {
     goals = std::move(usable);
     if (goals.empty())
       return done(PathFailure::unreachable, carrying ? "the cell has no free grip face" : "no goal site is in the body");
+    if (carrying && !any_carry_base(o_.body(), o_.reach(), group, at, landings, goals))
+      return done(PathFailure::not_reachable,
+                  "no single carry lands the cell: no free site of the body reaches both a grip face and the landing "
+                  "(reach table)");
 
     Node n;
     n.sites = start.sites;
@@ -189,6 +231,17 @@ class Search {
     return n.q[static_cast<std::size_t>(e)];
   }
 
+  // The least distance from an end's site centre to a goal's.
+  double distance(const Site& a, const Site& b) const {
+    const Configuration& body = o_.body();
+    double d = std::numeric_limits<double>::infinity();
+    for (const Site& g : goals) {
+      const Eigen::Vector3d gc = site_centre(body, g);
+      d = std::min({d, (site_centre(body, a) - gc).norm(), (site_centre(body, b) - gc).norm()});
+    }
+    return d;
+  }
+
   // A lower bound on the crawls until one end is on a goal site.
   int h_crawl(const Site& a, const Site& b) const {
     if (is_goal(a) || is_goal(b)) return 0;
@@ -207,7 +260,21 @@ class Search {
     if (one) return 1;
     return std::max(2, static_cast<int>(std::ceil(d / o_.reach_radius() - 1e-9)));
   }
-  int h(const Site& a, const Site& b) const { return (carrying ? 1 : 0) + h_crawl(a, b); }
+  // A lower bound on the crawls until the carry can start: 0 when one end is on a grip and
+  // the other a carry base for it; 1 when an end is on a grip (the other end must move), or
+  // an end is a carry base for a grip it reaches (one crawl puts the other end there);
+  // else the crawl bound, at least 2.
+  int h_carry(const Site& a, const Site& b) const {
+    bool on_grip = false, one = false;
+    for (const Site& g : goals) {
+      if ((a == g && carry_base(g, b)) || (b == g && carry_base(g, a))) return 0;
+      on_grip = on_grip || a == g || b == g;
+      one = one || carry_base(g, a) || carry_base(g, b);
+    }
+    if (on_grip || one) return 1;
+    return std::max(2, h_crawl(a, b));
+  }
+  int h(const Site& a, const Site& b) const { return carrying ? 1 + h_carry(a, b) : h_crawl(a, b); }
 
   // Pushes node id's edges. A failure (budget) when too many states were expanded.
   std::optional<PathFailure> expand(int id) {
@@ -220,11 +287,12 @@ class Search {
     for (int e = 0; e < 2; ++e) {
       const Site& base = n.sites[static_cast<std::size_t>(e)];
       const Site& from = n.sites[static_cast<std::size_t>(1 - e)];
-      if (carrying && is_goal(from) && base.cell != cell)
-        queue_.push(Edge{n.g + 1, n.g + 1, seq_++, id, e, from, true});
+      if (carrying && is_goal(from) && carry_base(from, base))
+        queue_.push(Edge{n.g + 1, n.g + 1, seq_++, id, e, from, true, 0.0});
       for (Site& t : o_.crawl_targets(base, from)) {
         const int f = n.g + 1 + h(base, t);
-        queue_.push(Edge{f, n.g + 1, seq_++, id, e, std::move(t), false});
+        const double near = distance(base, t);
+        queue_.push(Edge{f, n.g + 1, seq_++, id, e, std::move(t), false, near});
       }
     }
     return std::nullopt;
@@ -242,7 +310,8 @@ class Search {
         reason_ = "no carry within " + std::to_string(opt_.max_evaluations) + " motion evaluations";
         return std::nullopt;
       }
-      const StepOutcome& out = o_.carry(base, e.to, at, r, *q);
+      const StepOutcome& out =
+          group.size() == 1 ? o_.carry(base, e.to, at, r, *q) : o_.carry_group(base, e.to, group, at, r, *q);
       if (out) return *out.step;
     }
     return std::nullopt;
@@ -281,51 +350,275 @@ Route plan_crawl(MotionOracle& oracle, const DockedState& start, const std::vect
   }
 }
 
+namespace {
+
+// The rotations `x` may land in at `at`, among `wanted` (in that order), that leave a valid
+// body.
+std::vector<Rotation> valid_landings(const Configuration& body, CellIndex x, Vec3i at,
+                                     const std::vector<Rotation>& wanted) {
+  std::vector<Rotation> out;
+  const Cell& held = body.cell(x);
+  for (const Rotation& r : wanted) {
+    if (at == held.at && r == held.orientation) continue;  // already there
+    Configuration after(body.catalog_ptr());
+    bool ok = true;
+    for (CellIndex i = 0; i < body.size() && ok; ++i) {
+      Cell c = body.cell(i);
+      if (i == x) {
+        c.at = at;
+        c.orientation = r;
+      }
+      ok = !after.add(std::move(c));
+    }
+    if (ok && !after.validate(false)) out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<Site> free_faces(const MotionOracle& o, const std::string& cell) {
+  std::vector<Site> out;
+  for (Dir d : kDirs)
+    if (o.free_site(Site{cell, d})) out.push_back(Site{cell, d});
+  return out;
+}
+
+// One search for the crawls and the single carry of `cell` to `at` in one of `landings`.
+Route carry_search(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
+                   std::vector<Rotation> landings, const RouteOptions& options) {
+  Search s(oracle, options);
+  s.carrying = true;
+  s.group = {cell};
+  s.at = at;
+  s.landings = std::move(landings);
+  s.goals = free_faces(oracle, cell);
+  return s.run(start);
+}
+
+void add_counts(Route& to, const Route& from) {
+  to.expansions += from.expansions;
+  to.edges_popped += from.edges_popped;
+  to.evaluations += from.evaluations;
+  to.cache_hits += from.cache_hits;
+}
+
+std::int64_t d2(Vec3i a, Vec3i b) {
+  const Vec3i d = a - b;
+  return static_cast<std::int64_t>(d.x) * d.x + static_cast<std::int64_t>(d.y) * d.y +
+         static_cast<std::int64_t>(d.z) * d.z;
+}
+
+// plan_carry with at most `parks` intermediate parks; `spent`: evaluations already used by
+// the caller's legs (the budget covers the whole route).
+Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
+                       const Rotation& orientation, const RouteOptions& options, int parks) {
+  const Configuration& body = oracle.body();
+  const CellIndex x = body.find(cell);
+  if (x == kNoCell) return failed(PathFailure::invalid_request, "no cell '" + cell + "' in the body");
+  const Cell& held = body.cell(x);
+  if (at != held.at && body.occupied(at))
+    return failed(PathFailure::invalid_request, "the target position " + to_string(at) + " is occupied");
+  std::vector<bool> removed(body.size(), false);
+  removed[x] = true;
+  if (!body.is_connected(removed))
+    return failed(PathFailure::body_breaks, "without '" + cell + "' the body falls apart: it cannot be carried");
+  if (at == held.at && body.catalog().equivalent(held.type, held.orientation, orientation)) {
+    Route r;  // already there
+    r.end = start;
+    return r;
+  }
+  // Landing orientations: every equivalent one whose landing leaves a valid body.
+  std::vector<Rotation> wanted;
+  for (const Rotation& r : Rotation::all())
+    if (body.catalog().equivalent(held.type, r, orientation)) wanted.push_back(r);
+  std::vector<Rotation> landings = valid_landings(body, x, at, wanted);
+  if (landings.empty())
+    return failed(PathFailure::body_breaks, "landing '" + cell + "' at " + to_string(at) +
+                                                " leaves no valid body (disconnected, or a functional face blocked)");
+  if (parks <= 0) return carry_search(oracle, start, cell, at, landings, options);
+  RouteOptions first = options;
+  first.max_evaluations = std::min(options.max_evaluations, options.direct_evaluations);
+  Route direct = carry_search(oracle, start, cell, at, landings, first);
+  const bool capped = direct.failure == PathFailure::budget && first.max_evaluations < options.max_evaluations;
+  if (direct || !(capped || direct.failure == PathFailure::unreachable || direct.failure == PathFailure::not_reachable))
+    return direct;
+
+  // Park: put the cell down on a free position next to the body, as near the middle of the
+  // way as possible, then carry it on from there (regripping by any free face, from any base).
+  Route total;
+  add_counts(total, direct);
+  std::vector<Rotation> any{held.orientation};
+  for (const Rotation& r : Rotation::all())
+    if (r != held.orientation) any.push_back(r);
+  struct Park {
+    std::int64_t far, sum;
+    Vec3i p;
+  };
+  std::vector<Park> positions;
+  for (CellIndex i = 0; i < body.size(); ++i) {
+    if (i == x) continue;
+    for (Dir d : kDirs) {
+      const Vec3i p = step(body.cell(i).at, d);
+      if (body.occupied(p) || p == at) continue;
+      const std::int64_t a = d2(p, held.at), b = d2(p, at);
+      positions.push_back(Park{std::max(a, b), a + b, p});
+    }
+  }
+  std::sort(positions.begin(), positions.end(), [](const Park& a, const Park& b) {
+    if (a.far != b.far) return a.far < b.far;
+    if (a.sum != b.sum) return a.sum < b.sum;
+    return std::tie(a.p.x, a.p.y, a.p.z) < std::tie(b.p.x, b.p.y, b.p.z);
+  });
+  positions.erase(std::unique(positions.begin(), positions.end(),
+                              [](const Park& a, const Park& b) { return a.p == b.p; }),
+                  positions.end());
+  const std::vector<Site> grips = free_faces(oracle, cell);
+  std::size_t tried = 0;
+  for (const Park& park : positions) {
+    if (tried >= options.park_candidates) break;
+    if (total.evaluations >= options.max_evaluations) break;
+    const std::vector<Rotation> here = valid_landings(body, x, park.p, any);
+    if (here.empty() || !Search::any_carry_base(body, oracle.reach(), {cell}, park.p, here, grips)) continue;
+    // From the park on: some parked orientation must let a carry base reach the target.
+    bool onward = false;
+    for (const Rotation& r : here) {
+      Configuration parked(body.catalog_ptr());
+      for (CellIndex i = 0; i < body.size(); ++i) {
+        Cell c = body.cell(i);
+        if (i == x) {
+          c.at = park.p;
+          c.orientation = r;
+        }
+        parked.add(std::move(c));
+      }
+      std::vector<Site> g2;
+      for (Dir d : kDirs) {
+        const CellIndex xi = parked.find(cell);
+        if (parked.has_interface(xi, d) && !parked.occupied(step(park.p, d))) g2.push_back(Site{cell, d});
+      }
+      if (Search::any_carry_base(parked, oracle.reach(), {cell}, at, landings, g2)) {
+        onward = true;
+        break;
+      }
+    }
+    if (!onward) continue;
+    ++tried;
+    RouteOptions sub = options;
+    sub.max_evaluations = options.max_evaluations - total.evaluations;
+    const Route leg1 = carry_search(oracle, start, cell, park.p, here, sub);
+    add_counts(total, leg1);
+    if (leg1.failure == PathFailure::budget || leg1.failure == PathFailure::stopped) {
+      total.failure = leg1.failure;
+      total.reason = "while parking '" + cell + "' at " + to_string(park.p) + ": " + leg1.reason;
+      return total;
+    }
+    if (!leg1) continue;
+    const MovedCell& m = leg1.steps.back().moved.front();
+    Configuration parked(body.catalog_ptr());
+    for (CellIndex i = 0; i < body.size(); ++i) {
+      Cell c = body.cell(i);
+      if (i == x) {
+        c.at = m.at;
+        c.orientation = m.orientation;
+      }
+      parked.add(std::move(c));
+    }
+    MotionOracle next(std::move(parked), oracle.arm(), oracle.joint_options(), oracle.seed());
+    sub.max_evaluations = options.max_evaluations - total.evaluations;
+    const Route leg2 = carry_with_parks(next, leg1.end, cell, at, orientation, sub, parks - 1);
+    add_counts(total, leg2);
+    if (leg2) {
+      total.steps = leg1.steps;
+      total.steps.insert(total.steps.end(), leg2.steps.begin(), leg2.steps.end());
+      total.end = leg2.end;
+      total.parks = 1 + leg2.parks;
+      total.failure = PathFailure::none;
+      total.reason.clear();
+      return total;
+    }
+    if (leg2.failure == PathFailure::budget || leg2.failure == PathFailure::stopped) {
+      total.failure = leg2.failure;
+      total.reason = "after parking '" + cell + "' at " + to_string(park.p) + ": " + leg2.reason;
+      return total;
+    }
+  }
+  total.failure = total.evaluations >= options.max_evaluations ? PathFailure::budget : direct.failure;
+  total.reason = direct.reason + "; and no park leads there (" + std::to_string(tried) + " park positions tried, " +
+                 std::to_string(parks) + " park(s) at most)";
+  return total;
+}
+
+}  // namespace
+
 Route plan_carry(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
                  const Rotation& orientation, const RouteOptions& options) {
   try {
+    return carry_with_parks(oracle, start, cell, at, orientation, options, options.max_parks);
+  } catch (const std::exception& e) {
+    return failed(PathFailure::invalid_request, std::string("internal error: ") + e.what());
+  } catch (...) {
+    return failed(PathFailure::invalid_request, "internal error");
+  }
+}
+
+Route plan_group_carry(MotionOracle& oracle, const DockedState& start, const std::vector<std::string>& cells, Vec3i at,
+                       const Rotation& orientation, const RouteOptions& options) {
+  try {
+    if (cells.size() == 1) {
+      RouteOptions one = options;
+      one.max_parks = 0;
+      return plan_carry(oracle, start, cells[0], at, orientation, one);
+    }
     const Configuration& body = oracle.body();
-    const CellIndex x = body.find(cell);
-    if (x == kNoCell) return failed(PathFailure::invalid_request, "no cell '" + cell + "' in the body");
-    const Cell& held = body.cell(x);
-    if (at != held.at && body.occupied(at))
-      return failed(PathFailure::invalid_request, "the target position " + to_string(at) + " is occupied");
-    std::vector<bool> removed(body.size(), false);
-    removed[x] = true;
-    if (!body.is_connected(removed))
-      return failed(PathFailure::body_breaks, "without '" + cell + "' the body falls apart: it cannot be carried");
-    if (at == held.at && body.catalog().equivalent(held.type, held.orientation, orientation)) {
+    if (cells.empty()) return failed(PathFailure::invalid_request, "the group is empty");
+    std::vector<bool> in_group(body.size(), false);
+    std::vector<CellIndex> idx;
+    for (const std::string& c : cells) {
+      const CellIndex i = body.find(c);
+      if (i == kNoCell) return failed(PathFailure::invalid_request, "no cell '" + c + "' in the body");
+      if (in_group[i]) return failed(PathFailure::invalid_request, "the group names '" + c + "' twice");
+      in_group[i] = true;
+      idx.push_back(i);
+    }
+    {
+      std::vector<bool> outside(body.size(), true);
+      for (CellIndex i : idx) outside[i] = false;
+      CellIndex count = 0;
+      body.components(outside, &count);
+      if (count != 1)
+        return failed(PathFailure::invalid_request, "the group's cells are not connected among themselves");
+    }
+    if (!body.is_connected(in_group))
+      return failed(PathFailure::body_breaks, "without the group the body falls apart: it cannot be carried");
+    const Cell& ref = body.cell(idx[0]);
+    const Rotation D = orientation * ref.orientation.inverse();
+    Configuration after(body.catalog_ptr());
+    bool moves = false;
+    for (CellIndex i = 0; i < body.size(); ++i)
+      if (!in_group[i]) after.add(body.cell(i));
+    for (CellIndex i : idx) {
+      Cell c = body.cell(i);
+      const Vec3i p = at + D.apply(c.at - ref.at);
+      const Rotation r = D * c.orientation;
+      moves = moves || p != c.at || r != c.orientation;
+      c.at = p;
+      c.orientation = r;
+      if (after.add(std::move(c)))
+        return failed(PathFailure::invalid_request, "the group's landing overlaps a cell at " + to_string(p));
+    }
+    if (!moves) {
       Route r;  // already there
       r.end = start;
       return r;
     }
+    if (auto d = after.validate(false))
+      return failed(PathFailure::body_breaks, "landing the group leaves no valid body: " + d->message);
     Search s(oracle, options);
     s.carrying = true;
-    s.cell = cell;
+    s.group = cells;
     s.at = at;
-    // Landing orientations: every equivalent one whose landing leaves a valid body.
-    for (const Rotation& r : Rotation::all()) {
-      if (!body.catalog().equivalent(held.type, r, orientation)) continue;
-      if (at == held.at && r == held.orientation) continue;  // already there
-      Configuration after(body.catalog_ptr());
-      bool ok = true;
-      for (CellIndex i = 0; i < body.size() && ok; ++i) {
-        Cell c = body.cell(i);
-        if (i == x) {
-          c.at = at;
-          c.orientation = r;
-        }
-        ok = !after.add(std::move(c));
-      }
-      if (ok && !after.validate(false)) s.landings.push_back(r);
-    }
-    if (s.landings.empty())
-      return failed(PathFailure::body_breaks, "landing '" + cell + "' at " + to_string(at) +
-                                                  " leaves no valid body (disconnected, or a functional face blocked)");
-    for (Dir d : kDirs) {
-      const Site g{cell, d};
-      if (oracle.free_site(g)) s.goals.push_back(g);
-    }
+    s.landings = {orientation};
+    for (const std::string& c : cells)
+      for (const Site& g : free_faces(oracle, c)) s.goals.push_back(g);
     return s.run(start);
   } catch (const std::exception& e) {
     return failed(PathFailure::invalid_request, std::string("internal error: ") + e.what());
