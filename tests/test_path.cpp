@@ -561,6 +561,83 @@ TEST(Path, SameInputAndSeedGiveIdenticalSteps) {
   }
 }
 
+// Where an evaluation's time goes: the joint layer's planning (separate and dock lines by
+// IK, 1 + K + lifts candidates, dense rows), the sweep of each candidate and the clearance
+// of each collision-free one, over every crawl target of a 3×3 plate from one start.
+TEST(Path, EvaluationCostBreakdown) {
+  const std::vector<Cell> cells = block(3, 3);
+  const Configuration body = make_body(cells);
+  MotionOracle o(body, {}, {}, 11);
+  const CollisionWorld world(body);
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+  double plan_ms = 0, sweep_ms = 0, clear_ms = 0, oracle_ms = 0;
+  std::size_t edges = 0, candidates = 0, free = 0, compared = 0;
+  for (const Site& t : o.crawl_targets(s.sites[0], s.sites[1])) {
+    StepMotionRequest r;
+    r.base_cell = body.cell(body.find(s.sites[0].cell)).at;
+    r.base_face = s.sites[0].face;
+    r.from_cell = body.cell(body.find(s.sites[1].cell)).at;
+    r.from_face = s.sites[1].face;
+    r.to_cell = body.cell(body.find(t.cell)).at;
+    r.to_face = t.face;
+    r.start = s.q;
+    Timer tp;
+    const MotionResult m = plan_step_motion(o.arm(), r, o.joint_options(), 11);
+    plan_ms += tp.ms();
+    Timer to;
+    (void)o.crawl(s.sites[0], s.sites[1], t, s.q);
+    oracle_ms += to.ms();
+    ++edges;
+    if (!m) continue;
+    std::size_t ref = m.motion->candidates.size();  // the old rule: every candidate measured
+    double ref_cl = 0;
+    for (const MotionCandidate& c : m.motion->candidates) {
+      ArmMotion am;
+      am.arm = &o.arm();
+      am.base_frame = site_frame(r.base_cell, r.base_face);
+      am.rows = &c.rows;
+      am.base_cell = body.find(s.sites[0].cell);
+      am.from_cell = body.find(s.sites[1].cell);
+      am.to_cell = body.find(t.cell);
+      ++candidates;
+      Timer ts;
+      const SweepResult sw = check_sweep(world, am);
+      sweep_ms += ts.ms();
+      if (!sw.free()) continue;
+      ++free;
+      Timer tc;
+      const double cl = motion_clearance(world, am).rows_min;
+      clear_ms += tc.ms();
+      const std::size_t i = static_cast<std::size_t>(&c - m.motion->candidates.data());
+      if (ref == m.motion->candidates.size() || cl > ref_cl ||
+          (cl == ref_cl && c.path_length < m.motion->candidates[ref].path_length)) {
+        ref = i;
+        ref_cl = cl;
+      }
+    }
+    // plan_checked_step_motion's pruned pick is the same candidate with the same clearance.
+    MotionScene scene;
+    scene.world = &world;
+    scene.base_cell = body.find(s.sites[0].cell);
+    scene.from_cell = body.find(s.sites[1].cell);
+    scene.to_cell = body.find(t.cell);
+    const CheckedMotionResult cm = plan_checked_step_motion(o.arm(), r, scene, o.joint_options(), 11);
+    EXPECT_EQ(bool(cm), ref != m.motion->candidates.size()) << to_string(t);
+    if (cm && ref != m.motion->candidates.size()) {
+      EXPECT_EQ(cm.motion->motion.chosen, ref) << to_string(t);
+      EXPECT_EQ(std::memcmp(&cm.motion->clearance, &ref_cl, sizeof(double)), 0) << to_string(t);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 3u);
+  std::cout << "[ path     ] cost breakdown over " << edges << " crawl edges (" << candidates << " candidates, " << free
+            << " free): oracle " << oracle_ms / edges << " ms per edge = joint planning " << plan_ms / edges
+            << " + sweeps " << sweep_ms / edges << " + clearances " << clear_ms / edges << " (per candidate: sweep "
+            << sweep_ms / std::max<std::size_t>(1, candidates) << " ms, clearance "
+            << clear_ms / std::max<std::size_t>(1, free) << " ms)\n";
+  EXPECT_GT(edges, 0u);
+}
+
 TEST(Path, Figures) {
   if (figures.routes == 0) GTEST_SKIP() << "no routes were planned in this run";
   std::cout << "[ path     ] " << figures.routes << " searches: " << figures.steps << " motions, "

@@ -270,7 +270,8 @@ struct MotionScene {
 struct CheckedMotion {
   JointMotion motion;
   double clearance = 0.0;
-  std::vector<double> scores;  // per candidate: its clearance, NaN where it collides
+  std::vector<double> scores;  // per candidate: its clearance, NaN where it collides or where it was
+                               // dropped unswept or half-measured because it could not win (checked.cpp)
 };
 struct CheckedMotionResult {
   std::optional<CheckedMotion> motion;

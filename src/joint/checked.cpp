@@ -1,6 +1,7 @@
 // Step motions checked against the body: every candidate transfer is swept with the
 // collision layer and the one with the most clearance is kept (the paper's §IV-D picks
 // among its five sampled trajectories; issue: clearance-picked transfers).
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -53,26 +54,74 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
       }
     }
 
+    // The freest collision-free candidate, ties to the shorter transfer, then the lower
+    // index. Candidates are visited in (transfer length, index) order, so a later one wins
+    // only with a strictly larger clearance; its clearance (the least distance over the
+    // rows outside separate and dock, each row measured on its own) is measured in pieces,
+    // the transfer's two end rows first (every candidate shares them), and the candidate
+    // is dropped as soon as a piece's least distance is no larger than the best so far:
+    // then it cannot win. A dropped candidate is not swept either. The pick and its
+    // clearance are exactly those of measuring every candidate in full.
     CheckedMotion out;
-    out.scores.assign(jm.candidates.size(), std::numeric_limits<double>::quiet_NaN());
-    std::string first_contact;
-    std::size_t best = jm.candidates.size();
-    for (std::size_t i = 0; i < jm.candidates.size(); ++i) {
+    const std::size_t n_cand = jm.candidates.size();
+    out.scores.assign(n_cand, std::numeric_limits<double>::quiet_NaN());
+    std::vector<std::size_t> order(n_cand);
+    for (std::size_t i = 0; i < n_cand; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return jm.candidates[a].path_length < jm.candidates[b].path_length;
+    });
+    std::vector<std::string> contacts(n_cand);
+    std::size_t best = n_cand;
+    double best_score = -std::numeric_limits<double>::infinity();
+    JointTrajectory piece;
+    // The least distance over rows [first, last] of candidate c, alone.
+    const auto piece_min = [&](const MotionCandidate& c, std::size_t first, std::size_t last) {
+      piece.t.assign(c.rows.t.begin() + static_cast<std::ptrdiff_t>(first),
+                     c.rows.t.begin() + static_cast<std::ptrdiff_t>(last + 1));
+      piece.q.assign(c.rows.q.begin() + static_cast<std::ptrdiff_t>(first),
+                     c.rows.q.begin() + static_cast<std::ptrdiff_t>(last + 1));
+      ArmMotion pm = m;
+      pm.rows = &piece;
+      pm.phases = MotionPhases{0, last - first};
+      return motion_clearance(*scene.world, pm).rows_min;
+    };
+    constexpr std::size_t kPiece = 16;
+    for (std::size_t i : order) {
       const MotionCandidate& c = jm.candidates[i];
       m.rows = &c.rows;  // phases detected as the verifier detects them, so clearances agree
+      m.phases.reset();
+      const MotionPhases ph = motion_phases(m);
+      const std::size_t lo = std::min(ph.separate_end, ph.dock_begin), hi = std::max(ph.separate_end, ph.dock_begin);
+      const bool bounded = best != n_cand;
+      double cl = std::numeric_limits<double>::infinity();
+      if (bounded) {
+        cl = std::min(piece_min(c, lo, lo), hi > lo ? piece_min(c, hi, hi) : cl);
+        if (!(cl > best_score)) continue;
+      }
+      m.phases.reset();
       const SweepResult sweep = check_sweep(*scene.world, m);
       if (sweep.contact) {
-        if (first_contact.empty())
-          first_contact = sweep.contact->what + " (candidate " + std::to_string(i) + ", t = " +
-                          std::to_string(sweep.contact->time) + " s)";
+        contacts[i] = sweep.contact->what + " (candidate " + std::to_string(i) + ", t = " +
+                      std::to_string(sweep.contact->time) + " s)";
         continue;
       }
-      const double cl = motion_clearance(*scene.world, m).rows_min;
+      if (!bounded) {
+        cl = motion_clearance(*scene.world, m).rows_min;
+      } else {
+        for (std::size_t r = lo + 1; r < hi && cl > best_score; r += kPiece)
+          cl = std::min(cl, piece_min(c, r, std::min(hi - 1, r + kPiece - 1)));
+        if (!(cl > best_score)) continue;
+      }
       out.scores[i] = cl;
-      if (best == jm.candidates.size() || cl > out.scores[best] ||
-          (cl == out.scores[best] && c.path_length < jm.candidates[best].path_length))
-        best = i;
+      best = i;
+      best_score = cl;
     }
+    std::string first_contact;
+    for (const std::string& w : contacts)
+      if (!w.empty()) {
+        first_contact = w;
+        break;
+      }
     if (best == jm.candidates.size())
       return checked_fail(MotionFailure::collision, "every one of the " + std::to_string(jm.candidates.size()) +
                                                         " candidate motions collides; first: " + first_contact);
