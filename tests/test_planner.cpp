@@ -102,4 +102,15 @@ TEST(Planner, SmallProblemPlanPassesVerify) {
   EXPECT_EQ(io::plan_to_json(a), io::plan_to_json(b));
 }
 
+// With four types the paper planner sorts its intermediate rows: a group carry.
+TEST(Planner, SmallProblemWithASortPassesVerify) {
+  const Problem p = small_problem(false);
+  const PlanResult r = plan(p, {});
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  const VerifyReport v = verify(p, *r.plan);
+  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  EXPECT_GE(r.plan->stats.group_carries, 1u);
+}
+
 }  // namespace

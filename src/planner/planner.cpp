@@ -121,8 +121,13 @@ class Planner {
       Route route;
       const TaskMove& held = task.moves[0];
       if (task.group()) {
-        route.failure = PathFailure::invalid_request;
-        route.reason = "group carries are not planned by the path layer yet";
+        std::vector<std::string> ids;
+        for (const TaskMove& m : task.moves) ids.push_back(p_.initial.cell(m.cell).id);
+        // The group's rigid turn is the task's; its reference cell may sit in an orientation
+        // only equivalent to the one the task planner assumed, so the landing orientation
+        // asked for is that turn applied to where the reference really is.
+        const Rotation turn = held.orientation * held.from_orientation.inverse();
+        route = plan_group_carry(oracle, docked, ids, held.to, turn * state.orientation[held.cell], ro);
       } else {
         route = plan_carry(oracle, docked, p_.initial.cell(held.cell).id, held.to, held.orientation, ro);
       }
@@ -134,9 +139,17 @@ class Planner {
         r.tasks_done = i;
         return r;
       }
-      for (Step& st : route.steps) out.steps.push_back(std::move(st));
+      // The body as the steps leave it: a carry may land a cell in an orientation only
+      // equivalent to the task's (its type's symmetry), and parks move cells on the way.
+      for (Step& st : route.steps) {
+        for (const MovedCell& m : st.moved) {
+          const CellIndex c = p_.initial.find(m.cell);
+          state.at[c] = m.at;
+          state.orientation[c] = m.orientation;
+        }
+        out.steps.push_back(std::move(st));
+      }
       docked = route.end;
-      apply_task(state, task);
       r.tasks_done = i + 1;
     }
     if (stopped || timed_out) {
