@@ -2,11 +2,10 @@
 # The demo: sets the machine up (Release, apps only), checks the example problem, plans it
 # with the paper's planner, and verifies the plan file it wrote, printing each summary.
 #
-#   bash scripts/demo.sh [PROBLEM.yaml]     (default: data/examples/plate4/problem.yaml)
+#   bash scripts/demo.sh [PROBLEM.yaml]     (default: data/examples/sat16/problem.yaml)
 #
-# The default is the smallest example, which the pipeline plans end to end today; the
-# larger ones (data/examples/sat16, sat28, sat128) still fail in path planning, which
-# cannot yet park and regrip a cell carried farther than one reach (see README).
+# The 16-cell example takes about a minute and a half of planning on a 2-core machine;
+# data/examples/plate4 is the quick one.
 # Environment: BUILD_DIR (default build), CELLSAT_JOBS (compile jobs), PLAN_OUT (the plan
 # file; default $BUILD_DIR/demo-plan.json), TIME_LIMIT (seconds of planning, default 600).
 # Exit status: cellsat_plan's (0 ok, 1 no plan or invalid plan, 2 bad input), or 2 when
@@ -17,7 +16,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 build_dir="${BUILD_DIR:-build}"
-problem="${1:-data/examples/plate4/problem.yaml}"
+problem="${1:-data/examples/sat16/problem.yaml}"
 plan_out="${PLAN_OUT:-$build_dir/demo-plan.json}"
 
 echo "== cellsat demo: build (Release, $build_dir/)"

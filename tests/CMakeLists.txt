@@ -10,6 +10,11 @@ target_compile_definitions(cellsat_test_support PUBLIC
   CELLSAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CELLSAT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   CELLSAT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+if(CELLSAT_SANITIZE)
+  # End-to-end plans of the larger examples take minutes in Release and would take an
+  # hour under the sanitizers: those tests skip there (they say so).
+  target_compile_definitions(cellsat_test_support PUBLIC CELLSAT_SANITIZED=1)
+endif()
 cellsat_options(cellsat_test_support)
 
 file(GLOB CELLSAT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)

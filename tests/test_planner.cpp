@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,26 @@ TEST(Planner, SmallProblemWithASortPassesVerify) {
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
                  << v.violation->message;
   EXPECT_GE(r.plan->stats.group_carries, 1u);
+}
+
+// End to end on the 16-cell example: task, path and joint planning with collision checks,
+// and the plan the verifier accepts. (Minutes in Release; skipped under the sanitizers.)
+TEST(PlannerExamples, Sat16PlansAndVerifies) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
+#endif
+  const auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat16/problem.yaml");
+  ASSERT_TRUE(p) << p.error.to_string();
+  const PlanResult r = plan(*p, {});
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  const VerifyReport v = verify(*p, *r.plan);
+  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  const PlanStats& s = r.plan->stats;
+  std::cout << "[ sat16    ] " << s.motions << " motions: " << s.carries << " carries, " << s.group_carries
+            << " group carries, " << s.crawls << " crawls; " << s.cells_moved << " cells moved; duration "
+            << s.duration_s << " s; min clearance " << s.min_clearance << "; " << r.evaluations
+            << " motion evaluations; planning " << s.time_ms.total << " ms (task " << s.time_ms.task << ")\n";
 }
 
 }  // namespace

@@ -44,7 +44,16 @@ struct PlanOptions {
   std::function<bool()> stop;
   ArmModel arm;                   // the assembling cell (data/arm/default.yaml: the defaults)
   JointPlanOptions joint;         // candidates per motion, lifts, row density
-  RouteOptions route;             // per-task search budgets (its `stop` is replaced by ours)
+  // Per-task search budgets (its `stop` is replaced by ours). The planner's defaults allow
+  // more than the path layer's own: up to 3 parks and 3000 motion evaluations per task,
+  // which the 16-cell example needs (its melt carries reach across the whole plate).
+  RouteOptions route = default_route();
+  static RouteOptions default_route() {
+    RouteOptions r;
+    r.max_parks = 3;
+    r.max_evaluations = 3000;
+    return r;
+  }
 };
 
 struct PlanResult {
