@@ -72,6 +72,29 @@ TEST(Planner, StopCallbackIsHonoured) {
   EXPECT_EQ(r.tasks_done, 0u);
 }
 
+// Stopping in the middle: once the callback has said stop, no motion is evaluated any more
+// (it is asked before every evaluation, and one evaluation takes a few milliseconds, so
+// the stop is honoured within about that), and it is not asked again.
+TEST(Planner, StopInTheMiddleEvaluatesNothingMore) {
+  for (int after : {1, 5, 20}) {
+    PlanOptions o;
+    int asked = 0, asked_after_stop = 0;
+    bool said = false;
+    o.stop = [&] {
+      if (said) ++asked_after_stop;
+      ++asked;
+      said = said || asked >= after;
+      return said;
+    };
+    const PlanResult r = plan(small_problem(), o);
+    EXPECT_EQ(r.status, PlanStatus::stopped) << after;
+    EXPECT_FALSE(r.plan);
+    EXPECT_LE(r.evaluations, static_cast<std::size_t>(after)) << "an evaluation after the stop";
+    EXPECT_EQ(asked_after_stop, 0) << after;
+    EXPECT_NE(r.message.find("stopped"), std::string::npos) << r.message;
+  }
+}
+
 TEST(Planner, DeadlineIsHonoured) {
   PlanOptions o;
   o.time_limit_s = 1e-9;
