@@ -1,9 +1,10 @@
 // The collision layer (DESIGN §4, invariant 4): the world's broadphase and distances
 // against brute force, the known traps of sweeping an arm (pure translation, rolls past
-// π, grazing edges and corners, faces that only touch, a cell sliding into its slot),
-// and a seeded campaign of random motions over random lattices where the conservative
-// sweep must find every contact a dense sampling finds (zero misses), with its
-// false-positive rate measured.
+// π, grazing edges and corners, faces that only touch, a cell sliding into its slot, a
+// joint path bowing off its chord, out and back along the same rows), the chord deviation
+// bound as a law, and a seeded campaign of random motions over random lattices where the
+// conservative sweep must find every contact a dense sampling finds (zero misses), with
+// its false-positive rate measured.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -399,6 +400,80 @@ TEST(Collision, TrapPureTranslationOfACarriedCell) {
   }
 }
 
+// The chord hull's trap: a carried cell moved along a straight line with only its two end
+// rows. Its orientation is the same at both, so the hull of its two end boxes is the box
+// swept along the chord, and the joint interpolation bows away from the chord (by 0.09
+// here). A cell on the bow's side, `gap` from the bow's peak: at gap -0.04 it is clear of
+// the chord's box by 0.05 and only the deviation term keeps the hull from calling the
+// motion free (without it this test fails); at +0.01 it is free.
+void bow(double gap, bool expect_contact) {
+  const Eigen::Isometry3d B = site_frame({0, 0, 0}, Dir::pz), Binv = B.inverse();
+  Eigen::Isometry3d end = Eigen::Isometry3d::Identity();
+  end.linear() = Rotation::from_axes(Dir::nz, Dir::px)->matrix();
+  const CarriedCell payload = held("p");
+  // The payload's centre in the world between two joint rows, at fraction f.
+  auto centre = [&](const Joints& a, const Joints& b, double f) {
+    return Eigen::Vector3d(B * (forward(kArm, a + f * (b - a)).end * payload.in_end).translation());
+  };
+  // The line: the payload's centre along y from -0.6 to 0.6 at x = X, z = 1 (level 1).
+  // The joint path bows outwards, away from the base axis (+x at y = 0).
+  double X = 2.0, sag = 0;
+  std::vector<Joints> line;
+  for (int iter = 0; iter < 8; ++iter) {
+    end.translation() = Binv * Eigen::Vector3d(X, -0.6, 1.5);
+    line = straight_line(end, Binv * Eigen::Vector3d(X, 0.6, 1.5), 1);
+    ASSERT_EQ(line.size(), 2u);
+    const Eigen::Vector3d chord = 0.5 * (centre(line[0], line[1], 0) + centre(line[0], line[1], 1));
+    const Eigen::Vector3d dev = centre(line[0], line[1], 0.5) - chord;
+    sag = dev.x();
+    ASSERT_GT(sag, 0.05) << dev.transpose();
+    // Cell (3, 0, 1)'s shrunk face x = 2.51 `gap` beyond the bowed path's face X + sag + 0.49.
+    X = 3 - 0.98 - sag - gap;
+  }
+  CollisionWorld world;
+  world.add_cell("base", {0, 0, 0}, Rotation{});
+  world.add_cell("beside", {3, 0, 1}, Rotation{});
+  const JointTrajectory tr = rows_through(line);
+  ArmMotion m = motion_of(tr, B, {payload});
+  m.base_cell = 0;
+  EXPECT_FALSE(check_pose(world, m, tr.q.front()));
+  EXPECT_FALSE(check_pose(world, m, tr.q.back()));
+  const double dense = dense_first_contact(world, m, 4000);
+  const SweepResult r = check_sweep(world, m);
+  EXPECT_EQ(dense >= 0, expect_contact);
+  EXPECT_EQ(!r.free(), expect_contact) << (r.contact ? r.contact->what : "free");
+}
+
+TEST(Collision, TrapChordBowsIntoACell) {
+  bow(-0.04, true);
+  bow(0.01, false);
+}
+
+// Out and back: a carried cell pushed 0.6 along y into a cell's place and back along the
+// same rows, so the first and last rows are the same pose, clear of the cell by 0.02.
+// Every row between counts, not only a stretch's ends (a hull of the end poses alone
+// would call this free).
+TEST(Collision, TrapOutAndBack) {
+  const Eigen::Isometry3d B = site_frame({0, 0, 0}, Dir::pz), Binv = B.inverse();
+  Eigen::Isometry3d end = Eigen::Isometry3d::Identity();
+  end.linear() = Rotation::from_axes(Dir::nz, Dir::px)->matrix();
+  end.translation() = Binv * Eigen::Vector3d(2, 0, 1.5);
+  std::vector<Joints> rows = straight_line(end, Binv * Eigen::Vector3d(2, 0.6, 1.5), 12);
+  ASSERT_EQ(rows.size(), 13u);
+  for (int i = 11; i >= 0; --i) rows.push_back(rows[static_cast<std::size_t>(i)]);
+  CollisionWorld world;
+  world.add_cell("base", {0, 0, 0}, Rotation{});
+  world.add_cell("ahead", {2, 1, 1}, Rotation{});
+  const JointTrajectory tr = rows_through(rows);
+  ArmMotion m = motion_of(tr, B, {held("p")});
+  m.base_cell = 0;
+  EXPECT_FALSE(check_pose(world, m, tr.q.front()));
+  EXPECT_GE(dense_first_contact(world, m, 20), 0.0);
+  const SweepResult r = check_sweep(world, m);
+  ASSERT_FALSE(r.free());
+  EXPECT_EQ(r.contact->what, "carried cell 'p' meets cell 'ahead'");
+}
+
 // Faces that only touch: link 2 lying flat on top of a row of cells (its bottom face on
 // their top faces) and turning about θ1 is no contact; 0.015 lower it overlaps the shrunk
 // cells by 0.005 and is one.
@@ -556,6 +631,85 @@ TEST(Collision, SweepNeverMissesADenseContactOnSparseRows) {
   report("sparse rows, 400 samples a segment", c);
   EXPECT_EQ(c.misses, 0);
   EXPECT_GT(c.contacts, cases / 10);
+}
+
+// The chord deviation bound as a law (docs/collision.md §2): on seeded random joint
+// segments (from 0.01 to 1.5 rad a joint, some with a single joint or a few moving), with
+// and without payloads, no point of a body ever strays farther from its chord than the
+// bound, in frame B and in every link's frame (the self checks' frame). The points are
+// the bodies' corners and mesh vertices (the deviation is affine in the body point, so its
+// norm peaks at a vertex of the hull) and random points inside, at 200 fractions.
+TEST(Collision, ChordDeviationBoundHolds) {
+  std::mt19937_64 rng(test_args::seed(77));
+  std::uniform_real_distribution<double> u(0, 1);
+  const int cases = test_args::cases(kSanitized ? 200 : 2000);
+  const auto nozzle = std::make_shared<const TriangleMesh>(thruster_mesh());
+  constexpr int kSamples = 200;
+  const double hw = 0.5 * kArm.link_width;
+  double worst_ratio = 0;  // the largest deviation seen over its bound
+  int exceeded = 0;
+  for (int k = 0; k < cases; ++k) {
+    std::vector<CarriedCell> load;
+    const double lp = u(rng);
+    if (lp < 0.5) load.push_back(held("p0", {0, 0, 0.5}, u(rng) < 0.4 ? nozzle : nullptr));
+    if (lp < 0.2) load.push_back(held("p1", {1, 0, u(rng) < 0.5 ? 1.5 : 0.5}));
+    const double span = std::exp(std::log(0.01) + u(rng) * (std::log(1.5) - std::log(0.01)));
+    const int moving = static_cast<int>(rng() % 4);  // 0: all joints; else 1 to 3 of them
+    Joints a, b;
+    for (int j = 0; j < 5; ++j) {
+      a[j] = kArm.lower[j] + u(rng) * (kArm.upper[j] - kArm.lower[j]);
+      const bool moves = moving == 0 || rng() % 5 < static_cast<unsigned>(moving);
+      b[j] = a[j] + (moves ? span * (2 * u(rng) - 1) : 0.0);
+    }
+    // Body-local points: link k in its link frame, carried cells in E's frame.
+    std::array<std::vector<Eigen::Vector3d>, 5> pts;
+    for (int l = 0; l < 4; ++l) {
+      const double len = kArm.link_lengths[static_cast<std::size_t>(l)];
+      for (double x : {-hw, hw})
+        for (double y : {-hw, hw})
+          for (double z : {0.0, len}) pts[static_cast<std::size_t>(l)].emplace_back(x, y, z);
+      for (int i = 0; i < 4; ++i) pts[static_cast<std::size_t>(l)].emplace_back(hw * (2 * u(rng) - 1), hw * (2 * u(rng) - 1), len * u(rng));
+    }
+    for (const CarriedCell& c : load) {
+      for (double x : {-0.5, 0.5})
+        for (double y : {-0.5, 0.5})
+          for (double z : {-0.5, 0.5}) pts[4].push_back(c.in_end * Eigen::Vector3d(x, y, z));
+      if (c.mesh)
+        for (const Eigen::Vector3d& v : c.mesh->vertices) pts[4].push_back(c.in_end * v);
+    }
+    for (int frame = -1; frame < 4; ++frame) {
+      const auto bound = chord_deviation_bounds(kArm, load, a, b, frame);
+      auto place = [&](const ArmPose& p, int body, const Eigen::Vector3d& x) {
+        const Eigen::Vector3d w = body < 4 ? Eigen::Vector3d(p.link_frames[static_cast<std::size_t>(body)] * x)
+                                           : Eigen::Vector3d(p.end * x);
+        return frame < 0 ? w : Eigen::Vector3d(p.link_frames[static_cast<std::size_t>(frame)].inverse() * w);
+      };
+      const ArmPose pa = forward(kArm, a), pb = forward(kArm, b);
+      std::array<double, 5> seen{};
+      for (int s = 1; s < kSamples; ++s) {
+        const double f = double(s) / kSamples;
+        const ArmPose pf = forward(kArm, a + f * (b - a));
+        for (int body = frame + 1; body < 5; ++body)
+          for (const Eigen::Vector3d& x : pts[static_cast<std::size_t>(body)]) {
+            const Eigen::Vector3d chord = (1 - f) * place(pa, body, x) + f * place(pb, body, x);
+            seen[static_cast<std::size_t>(body)] = std::max(seen[static_cast<std::size_t>(body)], (place(pf, body, x) - chord).norm());
+          }
+      }
+      for (int body = frame + 1; body < 5; ++body) {
+        const auto i = static_cast<std::size_t>(body);
+        if (pts[i].empty()) continue;
+        if (seen[i] > bound[i] + 1e-12) {
+          ++exceeded;
+          ADD_FAILURE() << "case " << k << ", frame " << frame << ", body " << body << ": deviation " << seen[i]
+                        << " exceeds the bound " << bound[i];
+        }
+        if (bound[i] > 1e-12) worst_ratio = std::max(worst_ratio, seen[i] / bound[i]);
+      }
+    }
+  }
+  std::printf("[ law ] chord deviation: %d segments, %d bounds exceeded; the largest deviation seen is %.4f of its "
+              "bound\n", cases, exceeded, worst_ratio);
+  EXPECT_EQ(exceeded, 0);
 }
 
 // ---- clearance -------------------------------------------------------------------------------

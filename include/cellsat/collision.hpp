@@ -187,4 +187,13 @@ Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion)
 std::array<double, 5> travel_bounds(const ArmModel& arm, const std::vector<CarriedCell>& load, const Joints& a,
                                     const Joints& b);
 
+// Per-segment chord deviation bounds (docs/collision.md §2.1): along the linear joint-space
+// segment from a to b, at every fraction s of it, every point of link k (0..3) is within
+// bound[k] of (1 − s)·p(a) + s·p(b), its chord between its positions at a and b; bound[4]
+// for the carried cells. A second-order bound: it shrinks with the square of the joint
+// changes. With `in_link` = i (0..3) the bounds hold in the frame of link i instead of
+// frame B, for the bodies after link i (the self checks' frame; earlier bodies get 0).
+std::array<double, 5> chord_deviation_bounds(const ArmModel& arm, const std::vector<CarriedCell>& load,
+                                             const Joints& a, const Joints& b, int in_link = -1);
+
 }  // namespace cellsat

@@ -11,6 +11,13 @@
 // where the contact is reported. Checks are boolean (FCL collide); each *track* (a body
 // against the world, or a pair of bodies of the arm) is certified on its own, from the
 // whole motion down, so a body far from everything costs two checks.
+//
+// Before those two checks a stretch of at most kHullRows rows tries one *chord hull*: on a
+// joint-linear segment every point stays within a second-order bound (∝ Δq²) of the
+// straight chord between its end positions, so the body's sweep lies in the hull of its
+// boxes at the stretch's rows grown by that bound, and one oriented box in the axes of
+// the first pose holds it. For a near-translation (a cell lifted out of its slot) that box
+// is barely wider than the body, where the travel bound inflates it on every side.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -25,6 +32,10 @@ namespace {
 constexpr int kLinks = 4;
 constexpr int kCarried = 4;  // body index of the carried cells in the bound table
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The chord hull is tried on stretches of at most this many rows: its scan of the rows'
+// boxes (~20 ns a row) then costs about one broadphase check; longer stretches are left to
+// the travel bounds, which certify a body far from everything in two checks.
+constexpr double kHullRows = 96;
 
 std::string quoted(const std::string& id) { return "'" + id + "'"; }
 
@@ -35,6 +46,11 @@ struct Geometry {
   double hw = 0, hd = 0;
   std::array<double, kLinks> L{};
   double R[5][5] = {};  // joint j (0..4), body b (links 0..3, carried 4)
+  // D[j][b] bounds the distance of body b's points from a fixed point o_j of joint j's
+  // axis (o_0 = J2, o_j = points[j] for the pitch joints, o_4 = E's origin), in any pose.
+  // R[j][b] bounds the distance from the axis itself; it equals D except for link 1
+  // about θ1 and the carried cells about θ5, where the axis distance is smaller.
+  double D[5][5] = {};
   std::array<double, kLinks> link_radius{};  // bounding sphere about each link box's centre
 
   explicit Geometry(const ArmModel& a, const std::vector<CarriedCell>& load) : arm(a) {
@@ -73,6 +89,27 @@ struct Geometry {
     R[0][kCarried] = sum(1, 3) + r;
     for (int j = 1; j <= 3; ++j) R[j][kCarried] = sum(j, 3) + r;
     R[4][kCarried] = rho;
+    for (int j = 0; j < 5; ++j)
+      for (int b = 0; b < 5; ++b) D[j][b] = R[j][b];
+    D[0][0] = std::hypot(L[0], hd);  // from J2 (never used: no joint precedes θ1)
+    D[4][kCarried] = r;
+  }
+
+  // The chord deviation (docs/collision.md §2.1): along a joint-linear stretch with joint
+  // changes d[first..last] (in the frame where joint `first` is the first that moves the
+  // body), every point p of body b satisfies ‖p''‖ ≤ Σ_j d_j (2 S_j D_jb + Σ_{i≥j} d_i R_ib),
+  // S_j = Σ_{first≤i<j} d_i, so it stays within 1/8 of that of its chord between the
+  // stretch's ends.
+  double chord_deviation(const double* d, int first, int last, int b) const {
+    double s = 0, acc = 0;
+    for (int j = first; j <= last; ++j) {
+      if (d[j] == 0) continue;
+      double inner = 2 * s * D[j][b];
+      for (int i = j; i <= last; ++i) inner += d[i] * R[i][b];
+      acc += d[j] * inner;
+      s += d[j];
+    }
+    return acc / 8;
   }
 };
 
@@ -119,6 +156,12 @@ struct Track {
 struct BoxPose {
   Eigen::Isometry3d pose;
   Eigen::Vector3d half;
+};
+
+// The same, lighter, for the chord hulls: axes R (columns), centre c, half extents.
+struct Obb {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d c, half;
 };
 
 class Sweeper {
@@ -226,6 +269,10 @@ class Sweeper {
   std::size_t checks_ = 0;
   Hit last_hit_;
   bool use_fixed_ = false, fixed_separate_ = false, fixed_dock_ = false;
+  const Track* cache_track_ = nullptr;  // the track whose row boxes cache_ holds
+  std::array<std::vector<Obb>, 2> cache_;
+  std::vector<unsigned char> cached_;  // bit part: cache_[part][r] is set
+  std::vector<double> seg_dev_;  // the chord deviation of each segment, for cache_track_
 
   ArmPose pose_at(double t) const {
     const double r = std::floor(t);
@@ -337,6 +384,14 @@ class Sweeper {
     const double m = split(tr, a, b);
     unsigned left_moving = 0, right_moving = 0;
     const double left = bound(tr, a, m, &left_moving, &pa), right = bound(tr, m, b, &right_moving, &pb);
+    // First the chord hull: one check covers the whole stretch when the body's poses at
+    // its rows span a box not much larger than the body (a near-translation, a slow turn).
+    // Tried where it grows the body less than the travel bound's inflation would.
+    if ((left > 0 || right > 0) && b - a <= kHullRows) {
+      const double old_inflation = std::max(left, right);
+      const Hull h = hull(tr, a, b, pa, pb, old_inflation);
+      if (h.growth < old_inflation && hull_clear(tr, h, a, b)) return std::nullopt;
+    }
     const bool left_clear = check(tr, pa, a, left, a, m, left_moving);
     const Hit left_hit = last_hit_;
     const bool right_clear = check(tr, pb, b, right, m, b, right_moving);
@@ -351,6 +406,145 @@ class Sweeper {
       if (auto h = certify(tr, m, b, limit, pm, pb)) return h;
     }
     return std::nullopt;
+  }
+
+  // ---- the chord hull (docs/collision.md §2, item 3) ----------------------------------
+
+  // The chord deviation bound of the track's body over [a, b]: on each joint-linear
+  // segment r it overlaps, the segment's bound scaled by the square of the overlapped
+  // fraction (the bound is a quadratic form in the joint changes); the largest.
+  double deviation(const Track& tr, double a, double b, double give_up) {
+    prepare(tr);
+    const auto segments = static_cast<double>(seg_dev_.size());
+    double worst = 0;
+    for (double r = std::floor(a); r < b && r < segments; r += 1.0) {
+      const double f = std::min(b, r + 1) - std::max(a, r);
+      worst = std::max(worst, f * f * segment_deviation(tr, static_cast<std::size_t>(r)));
+      if (worst >= give_up) break;
+    }
+    return worst;
+  }
+
+  // The box of the track's body (part 0: the link box or the carried cube; part 1: the
+  // carried mesh's bounding box) at pose p: in frame B for a world track, in the frame of
+  // link tr.frame for a self track.
+  Obb body_box(const Track& tr, const ArmPose& p, int part) const {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d c, half;
+    if (tr.body < kLinks) {
+      const auto k = static_cast<std::size_t>(tr.body);
+      R = p.link_frames[k].linear();
+      c = p.link_frames[k] * Eigen::Vector3d(0, 0, 0.5 * geo_.L[k]);
+      half = Eigen::Vector3d(geo_.hw, geo_.hw, 0.5 * geo_.L[k]);
+    } else {
+      const auto i = static_cast<std::size_t>(tr.body - kLinks);
+      const Eigen::Isometry3d pose = carried_pose(p, i);
+      R = pose.linear();
+      c = part == 0 ? pose.translation() : pose * load_[i].hull_centre;
+      half = part == 0 ? cube_half_ : load_[i].hull_half;
+    }
+    if (tr.frame >= 0) {  // into link tr.frame's frame
+      const Eigen::Isometry3d& f = p.link_frames[static_cast<std::size_t>(tr.frame)];
+      const Eigen::Matrix3d Ft = f.linear().transpose();
+      R = Ft * R;
+      c = Ft * (c - f.translation());
+    }
+    return Obb{R, c, half};
+  }
+
+  // The per-track tables: the segments' chord deviations, and the row boxes (lazily).
+  void prepare(const Track& tr) {
+    if (cache_track_ == &tr) return;
+    cache_track_ = &tr;
+    for (auto& c : cache_) c.resize(rows_.size());
+    cached_.assign(rows_.size(), 0);
+    seg_dev_.assign(rows_.size() - 1, -1.0);  // computed when first asked for
+  }
+  double segment_deviation(const Track& tr, std::size_t r) {
+    double& v = seg_dev_[r];
+    if (v < 0) {
+      const auto& q = m_.rows->q;
+      double d[5] = {};
+      for (int j = tr.first_joint; j <= tr.last_joint; ++j) d[j] = std::abs(q[r + 1][j] - q[r][j]);
+      v = geo_.chord_deviation(d, tr.first_joint, tr.last_joint, tr.bound_body());
+    }
+    return v;
+  }
+  const Obb& row_box(const Track& tr, std::size_t r, int part) {
+    prepare(tr);
+    Obb& c = cache_[static_cast<std::size_t>(part)][r];
+    if (!(cached_[r] & (1u << part))) {
+      c = body_box(tr, rows_[r], part);
+      cached_[r] |= static_cast<unsigned char>(1u << part);
+    }
+    return c;
+  }
+
+  struct Hull {
+    BoxPose box, mesh;  // in the check's frame; mesh: only for a carried cell with a mesh
+    bool has_mesh = false;
+    double growth = kInf;  // the most any half extent grew, deviation included
+  };
+
+  // A box, in the axes of the body's box at a, holding the body's boxes at a, at every row
+  // inside (a, b) and at b, grown by the chord deviation on every side. Each point of the
+  // body stays within the deviation of its chord on every segment, and the chord between
+  // two of the poses lies in the hull of the two boxes: the box covers the body's sweep.
+  // Gives up (growth = +inf) as soon as the growth reaches `give_up`.
+  Hull hull(const Track& tr, double a, double b, const ArmPose& pa, const ArmPose& pb, double give_up) {
+    Hull h;
+    const double dev = deviation(tr, a, b, give_up) + 1e-9;  // + rounding of the poses
+    if (dev >= give_up) return h;
+    h.has_mesh = tr.body >= kLinks && load_[static_cast<std::size_t>(tr.body - kLinks)].mesh != nullptr;
+    double growth = 0;
+    for (int part = 0; part < (h.has_mesh ? 2 : 1); ++part) {
+      const Obb first = std::floor(a) == a ? row_box(tr, static_cast<std::size_t>(a), part) : body_box(tr, pa, part);
+      const Eigen::Matrix3d Rt = first.R.transpose();
+      Eigen::Vector3d lo = -first.half, hi = first.half;
+      auto add = [&](const Obb& o) {
+        const Eigen::Vector3d c = Rt * (o.c - first.c);
+        const Eigen::Vector3d ext = (Rt * o.R).cwiseAbs() * o.half;
+        lo = lo.cwiseMin(c - ext);
+        hi = hi.cwiseMax(c + ext);
+        return (0.5 * (hi - lo) - first.half).maxCoeff() + dev < give_up;
+      };
+      // The far end first: a body that turns or travels far gives up at once.
+      if (!add(std::floor(b) == b ? row_box(tr, static_cast<std::size_t>(b), part) : body_box(tr, pb, part))) return Hull{};
+      for (double r = std::floor(a) + 1; r < b; r += 1.0)
+        if (!add(row_box(tr, static_cast<std::size_t>(r), part))) return Hull{};
+      const Eigen::Vector3d half = 0.5 * (hi - lo);
+      growth = std::max(growth, (half - first.half).maxCoeff() + dev);
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = first.R;
+      pose.translation() = first.c + first.R * (0.5 * (lo + hi));
+      if (tr.frame < 0) pose = m_.base_frame * pose;
+      (part == 0 ? h.box : h.mesh) = BoxPose{pose, half + Eigen::Vector3d::Constant(dev)};
+    }
+    h.growth = growth;
+    return h;
+  }
+
+  // True when the hull meets nothing (then the body is clear over the stretch); false
+  // says nothing: the caller falls back to the travel bounds.
+  bool hull_clear(const Track& tr, const Hull& h, double lo, double hi) {
+    ++checks_;
+    if (tr.frame < 0) {
+      if (w_.live_count == 0) return true;
+      QueryData d;
+      filters(tr, lo, hi, d);
+      if (!query_world(h.box, d)) return false;
+      return !h.has_mesh || query_world(h.mesh, d);
+    }
+    // In the frame of link tr.frame, where that link's box is fixed.
+    const BoxPose fixed = link_box_local(tr.frame);
+    if (boxes_meet(fixed, h.box)) return false;
+    return !h.has_mesh || !boxes_meet(fixed, h.mesh);
+  }
+
+  // Link k's box in its own frame.
+  BoxPose link_box_local(int k) const {
+    const double len = geo_.L[static_cast<std::size_t>(k)];
+    return BoxPose{Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5 * len)), Eigen::Vector3d(geo_.hw, geo_.hw, 0.5 * len)};
   }
 
   // Half extents of a box inflated by delta for displacements perpendicular to `axis`
@@ -440,10 +634,9 @@ class Sweeper {
     return d.hit == kNoWorldCell;
   }
 
-  bool check_world(const Track& tr, const ArmPose& p, double t, double delta, double lo, double hi, bool has_axis,
-                   const Eigen::Vector3d& axis) {
-    if (w_.live_count == 0) return true;
-    QueryData d;
+  // The cells a world check of the track over [lo, hi] skips: link 1's base cell, and the
+  // docking cells where the options say so.
+  void filters(const Track& tr, double lo, double hi, QueryData& d) const {
     const bool separate = use_fixed_ ? fixed_separate_ : hi <= static_cast<double>(phases_.separate_end);
     const bool dock = use_fixed_ ? fixed_dock_ : lo >= static_cast<double>(phases_.dock_begin);
     if (tr.body == 0) d.skip[0] = m_.base_cell;
@@ -451,6 +644,13 @@ class Sweeper {
       if (separate) d.skip[0] = m_.from_cell;
       if (dock) d.skip[1] = m_.to_cell;
     }
+  }
+
+  bool check_world(const Track& tr, const ArmPose& p, double t, double delta, double lo, double hi, bool has_axis,
+                   const Eigen::Vector3d& axis) {
+    if (w_.live_count == 0) return true;
+    QueryData d;
+    filters(tr, lo, hi, d);
     bool clear = true;
     if (tr.body < kLinks) {
       BoxPose b = link_box(p, tr.body);
@@ -607,6 +807,18 @@ std::array<double, 5> travel_bounds(const ArmModel& arm, const std::vector<Carri
     const int last = body < kLinks ? body : 4;
     for (int j = 0; j <= last; ++j) out[static_cast<std::size_t>(body)] += std::abs(b[j] - a[j]) * g.R[j][body];
   }
+  return out;
+}
+
+std::array<double, 5> chord_deviation_bounds(const ArmModel& arm, const std::vector<CarriedCell>& load,
+                                             const Joints& a, const Joints& b, int in_link) {
+  const Geometry g(arm, load);
+  double d[5];
+  for (int j = 0; j < 5; ++j) d[j] = std::abs(b[j] - a[j]);
+  std::array<double, 5> out{};
+  const int first = std::clamp(in_link + 1, 0, 4);
+  for (int body = first; body < 5; ++body)
+    out[static_cast<std::size_t>(body)] = g.chord_deviation(d, first, body < kLinks ? body : 4, body);
   return out;
 }
 
