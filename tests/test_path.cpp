@@ -480,6 +480,62 @@ TEST(Path, ParkAndRegripPassesVerify) {
             << r6.evaluations << " evaluations, " << t6.ms() << " ms\n";
 }
 
+// Transport: a carry farther than two carries reach (reach table). A chain of parks is planned
+// on the reach table before any motion is evaluated, then flown hop by hop with crawls
+// between; the whole route passes the verifier and is the same across runs.
+void transport_case(const std::vector<Cell>& cells, const Site& a, const Site& b, const std::string& cell, Vec3i at,
+                    std::size_t min_parks, const char* name) {
+  const DockedState s0 = [&] {
+    MotionOracle o(make_body(cells));
+    return start_state(o, a, b);
+  }();
+  RouteOptions opt;
+  opt.max_evaluations = 2000;
+  {
+    MotionOracle o(make_body(cells), {}, {}, 7);
+    RouteOptions old = opt;
+    old.max_transport_parks = 0;
+    old.max_parks = 0;
+    const Route r = plan_carry(o, s0, cell, at, Rotation{}, old);
+    EXPECT_EQ(r.failure, PathFailure::not_reachable) << r.reason;
+    EXPECT_EQ(r.evaluations, 0u);
+  }
+  std::vector<Step> first;
+  for (int run = 0; run < 2; ++run) {
+    MotionOracle o(make_body(cells), {}, {}, 7);
+    Timer t;
+    const Route r = plan_carry(o, s0, cell, at, Rotation{}, opt);
+    if (run == 0) count(r, t.ms());
+    ASSERT_TRUE(r) << r.reason;
+    EXPECT_GE(r.parks, min_parks);
+    const auto carries =
+        std::count_if(r.steps.begin(), r.steps.end(), [](const Step& st) { return st.op == StepOp::carry; });
+    EXPECT_EQ(static_cast<std::size_t>(carries), r.parks + 1);
+    EXPECT_EQ(r.steps.back().moved.at(0).at, at);
+    EXPECT_LE(r.evaluations, opt.max_evaluations);
+    EXPECT_TRUE(verified(cells, s0, r.steps));
+    if (run == 0) {
+      first = r.steps;
+      std::cout << "[ path     ] " << name << ", " << cell << " to " << to_string(at) << ": " << r.steps.size()
+                << " motions, " << r.parks << " park(s) at";
+      for (const Step& st : r.steps)
+        if (st.op == StepOp::carry && st.moved[0].at != at) std::cout << " " << to_string(st.moved[0].at);
+      std::cout << ", " << r.evaluations << " evaluations, " << t.ms() << " ms\n";
+    } else {
+      EXPECT_TRUE(same_steps(first, r.steps));
+    }
+  }
+}
+
+TEST(Path, TransportAlongABarPassesVerify) {
+  transport_case(block(12, 1), site("c00", Dir::pz), site("c10", Dir::pz), "c00", {12, 0, 0}, 1, "1x12 bar");
+}
+
+TEST(Path, TransportAroundAnLPassesVerify) {
+  // The far end of one leg of an L to beyond the far end of the other.
+  transport_case(ell(7, 7), site("c06", Dir::pz), site("c05", Dir::pz), "c06", {7, 0, 0}, 1, "7+7 L");
+}
+
 // ---- random bodies -----------------------------------------------------------------------------
 
 TEST(Path, RandomBodiesCrawlsVerifyOrFailWithAReason) {

@@ -169,6 +169,13 @@ struct RouteOptions {
   // max_evaluations before parking is tried instead (a carry the reach table allows but no
   // motion achieves otherwise spends the whole budget proving it).
   std::size_t direct_evaluations = 100;
+  // plan_carry, when the reach table says no single carry lands the cell: it is carried
+  // along a chain of parks planned on the reach table (transport; see docs/path-planning.md),
+  // with up to this many parks (0: no transport; then the max_parks parking above).
+  std::size_t max_transport_parks = 16;
+  // A carry to a park (or a transport's last hop) may use at most this many evaluations;
+  // past that the next park is tried (backtracking).
+  std::size_t hop_evaluations = 150;
 };
 
 struct Route {
@@ -204,7 +211,11 @@ Route plan_crawl(MotionOracle& oracle, const DockedState& start, const std::vect
 // (valid body, reachable, nearest the middle of the way first, options.park_candidates of
 // them tried), and the search goes on from there in the parked body (crawls, a regrip by
 // any free face, from any base), up to max_parks times. Route::parks counts the parks;
-// max_evaluations covers the whole route.
+// max_evaluations covers the whole route. When the reach table says no single carry
+// exists and options.max_transport_parks > 0, a transport runs instead: a chain of parks
+// planned on the reach table (no evaluation), flown hop by hop, each hop capped at
+// options.hop_evaluations, backtracking to the next park when a hop fails
+// (docs/path-planning.md, "Transport").
 Route plan_carry(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
                  const Rotation& orientation, const RouteOptions& options = {});
 

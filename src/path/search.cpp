@@ -303,7 +303,14 @@ class Search {
     if (!q) return std::nullopt;
     const Node& u = nodes_[static_cast<std::size_t>(e.node)];
     const Site base = u.sites[static_cast<std::size_t>(e.base_end)];
+    // Landings that put the grip face the same way differ by a roll of the payload about
+    // that face's normal: once a motion fails for one, the others of that face are skipped.
+    const CellIndex ri = o_.body().find(group.front());
+    const Rotation held_inv = o_.body().cell(ri).orientation.inverse();
+    std::array<bool, 6> failed_face{};
     for (const Rotation& r : landings) {
+      const Dir face = (r * held_inv).apply(e.to.face);
+      if (failed_face[static_cast<std::size_t>(face)]) continue;
       if (opt_.stop && opt_.stop()) return std::nullopt;
       if (o_.stats().evaluations - start_eval_ >= opt_.max_evaluations) {
         budget_hit_ = true;
@@ -313,6 +320,7 @@ class Search {
       const StepOutcome& out =
           group.size() == 1 ? o_.carry(base, e.to, at, r, *q) : o_.carry_group(base, e.to, group, at, r, *q);
       if (out) return *out.step;
+      if (out.failure == PathFailure::motion) failed_face[static_cast<std::size_t>(face)] = true;
     }
     return std::nullopt;
   }
@@ -407,6 +415,270 @@ std::int64_t d2(Vec3i a, Vec3i b) {
          static_cast<std::int64_t>(d.z) * d.z;
 }
 
+// ---- transport: chains of parks for a carry farther than one carry reaches ---------------
+//
+// A graph over positions of the carried cell, built from the reach table and the body's free
+// sites only (no motion evaluation): node 0 is the cell's position, node 1 the target, the
+// others park positions (empty, face-adjacent to a staying cell's interface, in front of no
+// functional face). A hop p -> p' exists when some free site b of the body without the cell
+// (not facing p or p') reaches a grip face at p (a free face of the cell at node 0, any free
+// face elsewhere) and can land the cell at p' with some face towards an empty position (the
+// reach table's carry test). to_go: the fewest hops left to the target (breadth-first on the
+// reversed hops), -1 where the target is out of hops.
+struct TransportGraph {
+  std::vector<Vec3i> nodes;
+  std::vector<std::vector<int>> next;
+  std::vector<int> to_go;
+};
+
+TransportGraph transport_graph(const Configuration& body, const ReachTable& reach, CellIndex x, Vec3i at,
+                               double radius) {
+  TransportGraph g;
+  const Vec3i from = body.cell(x).at;
+  const auto occupied = [&](Vec3i p) {
+    const CellIndex i = body.at(p);
+    return i != kNoCell && i != x;
+  };
+  g.nodes = {from, at};
+  std::vector<Vec3i> parks;
+  for (CellIndex i = 0; i < body.size(); ++i) {
+    if (i == x) continue;
+    for (Dir d : kDirs) {
+      const Vec3i p = step(body.cell(i).at, d);
+      if (!body.has_interface(i, d) || occupied(p) || p == at || p == from) continue;
+      bool blocks = false;
+      for (Dir e : kDirs) {
+        const Vec3i q = step(p, e);
+        if (occupied(q) && !body.has_interface(body.at(q), opposite(e))) blocks = true;
+      }
+      if (!blocks) parks.push_back(p);
+    }
+  }
+  std::sort(parks.begin(), parks.end(), [](Vec3i a, Vec3i b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); });
+  parks.erase(std::unique(parks.begin(), parks.end()), parks.end());
+  g.nodes.insert(g.nodes.end(), parks.begin(), parks.end());
+  struct Free {
+    Vec3i at;
+    Dir face;
+    Vec3i front;
+  };
+  std::vector<Free> sites;
+  for (CellIndex i = 0; i < body.size(); ++i) {
+    if (i == x) continue;
+    for (Dir d : kDirs) {
+      const Vec3i f = step(body.cell(i).at, d);
+      if (body.has_interface(i, d) && !occupied(f)) sites.push_back(Free{body.cell(i).at, d, f});
+    }
+  }
+  const std::int64_t span = static_cast<std::int64_t>(std::ceil(radius + 1.5));
+  const std::size_t n = g.nodes.size();
+  g.next.assign(n, {});
+  std::vector<char> linked(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k == 1) continue;  // the target: the end of the way
+    const Vec3i p = g.nodes[k];
+    std::fill(linked.begin(), linked.end(), 0);
+    for (const Free& b : sites) {
+      if (b.front == p) continue;
+      bool holds = false;
+      for (Dir d : kDirs) {
+        const Vec3i e = step(p, d);
+        if (occupied(e) || e == b.front || (k == 0 && !body.has_interface(x, d))) continue;
+        if (reach.reachable(b.at, b.face, p, d)) {
+          holds = true;
+          break;
+        }
+      }
+      if (!holds) continue;
+      for (std::size_t k2 = 1; k2 < n; ++k2) {
+        if (k2 == k || linked[k2]) continue;
+        const Vec3i q = g.nodes[k2];
+        const Vec3i dd = q - b.at;
+        if (std::abs(dd.x) > span || std::abs(dd.y) > span || std::abs(dd.z) > span || q == b.front) continue;
+        for (Dir d : kDirs) {
+          const Vec3i e = step(q, d);
+          if (occupied(e) || e == b.front) continue;
+          if (reach.reachable(b.at, b.face, q, d, true)) {
+            linked[k2] = 1;
+            g.next[k].push_back(static_cast<int>(k2));
+            break;
+          }
+        }
+      }
+    }
+    std::sort(g.next[k].begin(), g.next[k].end());
+  }
+  g.to_go.assign(n, -1);
+  std::vector<std::vector<int>> prev(n);
+  for (std::size_t k = 0; k < n; ++k)
+    for (int k2 : g.next[k]) prev[static_cast<std::size_t>(k2)].push_back(static_cast<int>(k));
+  std::vector<int> frontier{1};
+  g.to_go[1] = 0;
+  for (std::size_t h = 0; h < frontier.size(); ++h) {
+    const int k = frontier[h];
+    for (int k0 : prev[static_cast<std::size_t>(k)])
+      if (g.to_go[static_cast<std::size_t>(k0)] < 0) {
+        g.to_go[static_cast<std::size_t>(k0)] = g.to_go[static_cast<std::size_t>(k)] + 1;
+        frontier.push_back(k0);
+      }
+  }
+  return g;
+}
+
+Configuration with_cell_at(const Configuration& body, CellIndex x, Vec3i p, const Rotation& r) {
+  Configuration out(body.catalog_ptr());
+  for (CellIndex i = 0; i < body.size(); ++i) {
+    Cell c = body.cell(i);
+    if (i == x) {
+      c.at = p;
+      c.orientation = r;
+    }
+    out.add(std::move(c));
+  }
+  return out;
+}
+
+std::vector<Site> grips_in(const Configuration& body, CellIndex x) {
+  std::vector<Site> out;
+  for (Dir d : kDirs)
+    if (body.has_interface(x, d) && !body.occupied(step(body.cell(x).at, d))) out.push_back(Site{body.cell(x).id, d});
+  return out;
+}
+
+// Carries the cell hop by hop along the transport graph: from node `node` (where the cell is
+// in o's body), a hop to a park one hop nearer the target (nearest the target first, at most
+// park_candidates of them), in an orientation from which the reach table allows the next
+// hop; then on from there in the parked body. A hop that fails (its capped search included)
+// gives way to the next candidate: backtracking.
+class Transport {
+ public:
+  Transport(const TransportGraph& g, const std::string& cell, Vec3i at, const std::vector<Rotation>& landings,
+            const RouteOptions& options, const ReachTable& reach)
+      : g_(g), cell_(cell), at_(at), landings_(landings), opt_(options), reach_(reach) {
+    for (const Rotation& r : Rotation::all()) any_.push_back(r);
+  }
+  std::size_t evaluations = 0;
+  std::size_t hops_tried = 0;
+  Route total;  // counts over every leg tried
+
+  // nullopt: failed (total.failure says why when the budget or a stop ended it).
+  std::optional<Route> run(MotionOracle& o, const DockedState& start, int node) {
+    const int d = g_.to_go[static_cast<std::size_t>(node)];
+    if (stop_) return std::nullopt;
+    if (d == 1 && node != 0) return leg(o, start, at_, landings_);
+    const int want = std::max(d - 1, 1);
+    const Configuration& body = o.body();
+    const CellIndex x = body.find(cell_);
+    const Vec3i here = g_.nodes[static_cast<std::size_t>(node)];
+    std::vector<int> cand;
+    for (int k : g_.next[static_cast<std::size_t>(node)])
+      if (k != 1 && g_.to_go[static_cast<std::size_t>(k)] == want) cand.push_back(k);
+    // Even hops first: the least of max(this hop, the rest's mean hop), in squared lengths
+    // (integers, exact), then the shorter way in all, then the node order.
+    const std::int64_t rest = std::max(want, 1);
+    std::sort(cand.begin(), cand.end(), [&](int a, int b) {
+      const Vec3i pa = g_.nodes[static_cast<std::size_t>(a)], pb = g_.nodes[static_cast<std::size_t>(b)];
+      const std::int64_t ha = d2(pa, here) * rest * rest, hb = d2(pb, here) * rest * rest;
+      const std::int64_t ta = d2(pa, at_), tb = d2(pb, at_);
+      const std::int64_t fa = std::max(ha, ta), fb = std::max(hb, tb);
+      if (fa != fb) return fa < fb;
+      if (ha + ta != hb + tb) return ha + ta < hb + tb;
+      return a < b;
+    });
+    std::size_t tried = 0;
+    for (int k : cand) {
+      if (tried >= opt_.park_candidates || stop_) break;
+      const Vec3i p = g_.nodes[static_cast<std::size_t>(k)];
+      // Orientations at the park that leave a valid body and let the reach table do the next hop.
+      std::vector<Rotation> here_ok;
+      for (const Rotation& r : valid_landings(body, x, p, ordered(body.cell(x).orientation))) {
+        const Configuration parked = with_cell_at(body, x, p, r);
+        if (onward(parked, k)) here_ok.push_back(r);
+      }
+      if (here_ok.empty() || !Search::any_carry_base(body, o.reach(), {cell_}, p, here_ok, grips_in(body, x))) continue;
+      ++tried;
+      auto l1 = leg(o, start, p, here_ok);
+      if (stop_) return std::nullopt;
+      if (!l1) continue;
+      const MovedCell& m = l1->steps.back().moved.front();
+      MotionOracle next(with_cell_at(body, x, m.at, m.orientation), o.arm(), o.joint_options(), o.seed());
+      auto rest = run(next, l1->end, k);
+      if (rest) {
+        Route r;
+        r.steps = l1->steps;
+        r.steps.insert(r.steps.end(), rest->steps.begin(), rest->steps.end());
+        r.end = rest->end;
+        r.parks = 1 + rest->parks;
+        return r;
+      }
+      if (stop_) return std::nullopt;
+    }
+    return std::nullopt;
+  }
+  bool stopped() const { return stop_; }
+
+ private:
+  const TransportGraph& g_;
+  const std::string& cell_;
+  Vec3i at_;
+  const std::vector<Rotation>& landings_;
+  const RouteOptions& opt_;
+  const ReachTable& reach_;
+  std::vector<Rotation> any_;
+  bool stop_ = false;
+
+  std::vector<Rotation> ordered(const Rotation& first) const {
+    std::vector<Rotation> out{first};
+    for (const Rotation& r : any_)
+      if (r != first) out.push_back(r);
+    return out;
+  }
+  // Whether the reach table lets some free site of `parked` carry the cell from park node k
+  // on to a node one hop nearer (the target with its landings, or a park in any orientation).
+  bool onward(const Configuration& parked, int k) const {
+    const CellIndex x = parked.find(cell_);
+    const std::vector<Site> grips = grips_in(parked, x);
+    if (grips.empty()) return false;
+    const int d = g_.to_go[static_cast<std::size_t>(k)];
+    const ReachTable& reach = reach_;
+    if (d == 1) return Search::any_carry_base(parked, reach, {cell_}, at_, landings_, grips);
+    for (int k2 : g_.next[static_cast<std::size_t>(k)])
+      if (g_.to_go[static_cast<std::size_t>(k2)] == d - 1 &&
+          Search::any_carry_base(parked, reach, {cell_}, g_.nodes[static_cast<std::size_t>(k2)], any_, grips))
+        return true;
+    return false;
+  }
+  // One capped single-carry search (hop_evaluations, within what is left of max_evaluations).
+  std::optional<Route> leg(MotionOracle& o, const DockedState& start, Vec3i to, const std::vector<Rotation>& rots) {
+    if (evaluations >= opt_.max_evaluations) {
+      stop_ = true;
+      total.failure = PathFailure::budget;
+      total.reason = "no route within " + std::to_string(opt_.max_evaluations) + " motion evaluations";
+      return std::nullopt;
+    }
+    RouteOptions sub = opt_;
+    sub.max_evaluations = std::min(opt_.hop_evaluations, opt_.max_evaluations - evaluations);
+    ++hops_tried;
+    const Route r = carry_search(o, start, cell_, to, rots, sub);
+    add_counts(total, r);
+    evaluations += r.evaluations;
+    if (r.failure == PathFailure::stopped) {
+      stop_ = true;
+      total.failure = PathFailure::stopped;
+      total.reason = r.reason;
+      return std::nullopt;
+    }
+    if (!r) {
+      last_reason = "hop of '" + cell_ + "' to " + to_string(to) + ": " + r.reason;
+      return std::nullopt;
+    }
+    return r;
+  }
+
+ public:
+  std::string last_reason;
+};
+
 // plan_carry with at most `parks` intermediate parks; `spent`: evaluations already used by
 // the caller's legs (the budget covers the whole route).
 Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
@@ -442,10 +714,45 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
   if (direct || !(capped || direct.failure == PathFailure::unreachable || direct.failure == PathFailure::not_reachable))
     return direct;
 
-  // Park: put the cell down on a free position next to the body, as near the middle of the
-  // way as possible, then carry it on from there (regripping by any free face, from any base).
   Route total;
   add_counts(total, direct);
+  // Transport: no single carry reaches the target (reach table); a chain of parks does.
+  if (direct.failure == PathFailure::not_reachable && options.max_transport_parks > 0) {
+    const TransportGraph g = transport_graph(body, oracle.reach(), x, at, oracle.reach_radius());
+    const int hops = g.to_go[0];
+    if (hops < 0)
+      return failed(PathFailure::not_reachable,
+                    direct.reason + "; and no chain of parks leads there (reach table, " +
+                        std::to_string(g.nodes.size() - 2) + " park positions)");
+    if (static_cast<std::size_t>(std::max(hops - 1, 1)) > options.max_transport_parks)
+      return failed(PathFailure::not_reachable, direct.reason + "; the shortest chain of parks needs " +
+                                                    std::to_string(hops - 1) + " parks, more than " +
+                                                    std::to_string(options.max_transport_parks) + " allowed");
+    Transport t(g, cell, at, landings, options, oracle.reach());
+    auto r = t.run(oracle, start, 0);
+    add_counts(total, t.total);
+    if (r) {
+      total.steps = std::move(r->steps);
+      total.end = r->end;
+      total.parks = r->parks;
+      total.failure = PathFailure::none;
+      total.reason.clear();
+      return total;
+    }
+    if (t.total.failure == PathFailure::budget || t.total.failure == PathFailure::stopped) {
+      total.failure = t.total.failure;
+      total.reason = "carrying '" + cell + "' along a chain of " + std::to_string(hops - 1) + " park(s): " +
+                     t.total.reason + " (" + std::to_string(t.hops_tried) + " hops tried; last: " + t.last_reason + ")";
+      return total;
+    }
+    total.failure = PathFailure::unreachable;
+    total.reason = direct.reason + "; no chain of " + std::to_string(hops - 1) + " park(s) worked (" +
+                   std::to_string(t.hops_tried) + " hops tried, " + std::to_string(total.evaluations) +
+                   " evaluations; last: " + t.last_reason + ")";
+    return total;
+  }
+  // Park: put the cell down on a free position next to the body, as near the middle of the
+  // way as possible, then carry it on from there (regripping by any free face, from any base).
   std::vector<Rotation> any{held.orientation};
   for (const Rotation& r : Rotation::all())
     if (r != held.orientation) any.push_back(r);
@@ -503,9 +810,11 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
     if (!onward) continue;
     ++tried;
     RouteOptions sub = options;
-    sub.max_evaluations = options.max_evaluations - total.evaluations;
+    sub.max_evaluations = std::min(options.hop_evaluations, options.max_evaluations - total.evaluations);
     const Route leg1 = carry_search(oracle, start, cell, park.p, here, sub);
     add_counts(total, leg1);
+    const bool leg_capped = sub.max_evaluations < options.max_evaluations - (total.evaluations - leg1.evaluations);
+    if (leg1.failure == PathFailure::budget && leg_capped) continue;  // this park costs too much: the next one
     if (leg1.failure == PathFailure::budget || leg1.failure == PathFailure::stopped) {
       total.failure = leg1.failure;
       total.reason = "while parking '" + cell + "' at " + to_string(park.p) + ": " + leg1.reason;
