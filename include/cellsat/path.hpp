@@ -176,6 +176,10 @@ struct RouteOptions {
   // A carry to a park (or a transport's last hop) may use at most this many evaluations;
   // past that the next park is tried (backtracking).
   std::size_t hop_evaluations = 150;
+  // A carry from one base and grip whose motions failed from this many arrival postures is
+  // not tried from another (0: always tried; the default, since the arrival posture does
+  // decide the carry often: 2 made sat28 lose three of its first seven tasks).
+  std::size_t carry_retries = 0;
 };
 
 struct Route {

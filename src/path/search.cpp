@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <map>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
@@ -202,6 +203,7 @@ class Search {
   std::size_t expansions_ = 0, popped_ = 0, start_eval_ = 0, start_hits_ = 0;
   bool budget_hit_ = false;
   std::string reason_;
+  std::map<std::string, std::size_t> carry_fails_;  // (base, grip) -> carry edges whose motions all failed
 
   bool is_goal(const Site& s) const { return std::find(goals.begin(), goals.end(), s) != goals.end(); }
   bool at_goal(const std::array<Site, 2>& s) const { return is_goal(s[0]) || is_goal(s[1]); }
@@ -303,6 +305,13 @@ class Search {
     if (!q) return std::nullopt;
     const Node& u = nodes_[static_cast<std::size_t>(e.node)];
     const Site base = u.sites[static_cast<std::size_t>(e.base_end)];
+    // A carry from the same base and grip that failed from carry_retries postures already is
+    // not tried again: another arrival posture seldom changes the carry's outcome.
+    const std::string pair = base.cell + '\x1f' + std::to_string(static_cast<int>(base.face)) + '|' + e.to.cell +
+                             '\x1f' + std::to_string(static_cast<int>(e.to.face));
+    std::size_t& fails = carry_fails_[pair];
+    if (opt_.carry_retries > 0 && fails >= opt_.carry_retries) return std::nullopt;
+    bool evaluated = false;
     // Landings that put the grip face the same way differ by a roll of the payload about
     // that face's normal: once a motion fails for one, the others of that face are skipped.
     const CellIndex ri = o_.body().find(group.front());
@@ -320,8 +329,12 @@ class Search {
       const StepOutcome& out =
           group.size() == 1 ? o_.carry(base, e.to, at, r, *q) : o_.carry_group(base, e.to, group, at, r, *q);
       if (out) return *out.step;
-      if (out.failure == PathFailure::motion) failed_face[static_cast<std::size_t>(face)] = true;
+      if (out.failure == PathFailure::motion) {
+        failed_face[static_cast<std::size_t>(face)] = true;
+        evaluated = true;
+      }
     }
+    if (evaluated) ++fails;
     return std::nullopt;
   }
 
@@ -552,6 +565,7 @@ std::vector<Site> grips_in(const Configuration& body, CellIndex x) {
 // gives way to the next candidate: backtracking.
 class Transport {
  public:
+  static constexpr std::size_t kSidewaysHops = 3;
   Transport(const TransportGraph& g, const std::string& cell, Vec3i at, const std::vector<Rotation>& landings,
             const RouteOptions& options, const ReachTable& reach)
       : g_(g), cell_(cell), at_(at), landings_(landings), opt_(options), reach_(reach) {
@@ -585,9 +599,30 @@ class Transport {
       if (ha + ta != hb + tb) return ha + ta < hb + tb;
       return a < b;
     });
-    std::size_t tried = 0;
-    for (int k : cand) {
-      if (tried >= opt_.park_candidates || stop_) break;
+    // From the start, after those: a few short hops that bring the cell no nearer (a cell
+    // held only from awkward bases, a corner's, is often carried a little way only).
+    std::size_t nearer = cand.size();
+    if (node == 0) {
+      std::vector<int> side;
+      for (int k : g_.next[0])
+        if (k != 1 && g_.to_go[static_cast<std::size_t>(k)] == d) side.push_back(k);
+      std::sort(side.begin(), side.end(), [&](int a, int b) {
+        const Vec3i pa = g_.nodes[static_cast<std::size_t>(a)], pb = g_.nodes[static_cast<std::size_t>(b)];
+        const std::int64_t ha = d2(pa, here), hb = d2(pb, here);
+        if (ha != hb) return ha < hb;
+        const std::int64_t ta = d2(pa, at_), tb = d2(pb, at_);
+        if (ta != tb) return ta < tb;
+        return a < b;
+      });
+      cand.insert(cand.end(), side.begin(), side.end());
+    }
+    std::size_t tried = 0, tried_side = 0;
+    for (std::size_t ci = 0; ci < cand.size(); ++ci) {
+      const int k = cand[ci];
+      if (stop_) break;
+      const bool sideways = ci >= nearer;
+      if (!sideways && tried >= opt_.park_candidates) continue;
+      if (sideways && tried_side >= kSidewaysHops) break;
       const Vec3i p = g_.nodes[static_cast<std::size_t>(k)];
       // Orientations at the park that leave a valid body and let the reach table do the next hop.
       std::vector<Rotation> here_ok;
@@ -596,7 +631,7 @@ class Transport {
         if (onward(parked, k)) here_ok.push_back(r);
       }
       if (here_ok.empty() || !Search::any_carry_base(body, o.reach(), {cell_}, p, here_ok, grips_in(body, x))) continue;
-      ++tried;
+      ++(sideways ? tried_side : tried);
       auto l1 = leg(o, start, p, here_ok);
       if (stop_) return std::nullopt;
       if (!l1) continue;
