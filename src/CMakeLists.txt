@@ -23,6 +23,7 @@ add_library(cellsat STATIC
   joint/step.cpp
   task/task.cpp
   task/paper.cpp
+  task/direct.cpp
   path/oracle.cpp
   path/search.cpp
   planner/planner.cpp

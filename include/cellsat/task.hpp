@@ -87,6 +87,7 @@ struct TaskFailure {
     unplaceable_type,    // a type's functional faces do not fit the planar intermediate
     fixed_unreachable,   // fixed placement: the intermediate never meets the expected shape at a junction
     internal,            // the planner's own replay check failed (a bug): `message` says where
+    no_order,            // direct planner: no valid move order within its step budget (and no fallback)
   };
   Kind kind = Kind::invalid_problem;
   CellIndex cell = kNoCell;
@@ -114,6 +115,22 @@ struct PaperPlannerOptions {
 // intermediate (docs/paper-planner.md); for fixed, the planner searches its frames for one
 // where the intermediate meets the expected shape, and fails with fixed_unreachable if none.
 TaskResult plan_tasks_paper(const Problem& problem, const PaperPlannerOptions& options = {});
+
+// The direct planner (docs/planners.md): it moves only what must move. The placement
+// (free: among the 24 rotations and the translations lower_bound_carries votes for) leaves
+// the fewest cells to move; cells that already fill their position stay; the others are
+// assigned to the free target positions by type (ids where the expected file names them),
+// minimising the squared carry lengths, and moved one at a time in an order that keeps the
+// body valid at every step, nearest to the previous move's end first. When no direct move
+// is valid, a cell is parked at a free position next to the body (the park that unblocks the
+// most direct moves) and moved on later. If that stalls, the next placements are tried,
+// then (paper_fallback) the paper's planner; failures are reported as data.
+struct DirectPlannerOptions {
+  std::size_t placements_tried = 4;  // free placement: how many of the best placements to try
+  std::size_t max_steps = 0;         // tasks per placement before giving up; 0: 4 n + 16
+  bool paper_fallback = true;        // when every placement stalls, plan with plan_tasks_paper
+};
+TaskResult plan_tasks_direct(const Problem& problem, const DirectPlannerOptions& options = {});
 
 // ---- replay and checking --------------------------------------------------------------
 

@@ -24,6 +24,7 @@ std::string_view to_string(TaskFailure::Kind k) {
     case K::unplaceable_type: return "unplaceable_type";
     case K::fixed_unreachable: return "fixed_unreachable";
     case K::internal: return "internal";
+    case K::no_order: return "no_order";
   }
   return "?";
 }

@@ -1,0 +1,538 @@
+// The direct task planner (docs/planners.md): only the cells that do not already fill
+// their expected position move, each (but for parks) once, straight to its target.
+//
+// 1. Placement: fixed as written; free: the placements lower_bound_carries votes for
+//    (every rotation, every translation that makes some initial cell fill an expected
+//    one), best first, and when none fills anything, translations voted by type alone.
+// 2. Keep: an initial cell that fills the expected cell at its position (type, id,
+//    orientation up to symmetry) stays, unless its id is pinned to another position.
+// 3. Assign: pinned ids go where they are named; the other moving cells of each type are
+//    matched to the free target positions of that type by a Hungarian assignment that
+//    minimises the sum of squared carry lengths (long carries cost the path layer parks).
+// 4. Order: repeatedly, among the moves whose cell is not an articulation point of the body,
+//    whose target is empty and whose landing keeps every functional face clear and
+//    connects to the rest, the one nearest to the previous move's end (then the shorter
+//    carry, then the lower cell index). With none: a cell takes another free target of its
+//    type (assignment swap); with none either, a park: some movable cell goes to a free
+//    non-target position next to the body, the park that makes the most direct moves valid.
+// 5. A step budget per placement; then the next placement; then the paper planner.
+#include <algorithm>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <tuple>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "cellsat/task.hpp"
+
+namespace cellsat {
+
+namespace {
+
+using Cost = std::int64_t;
+
+std::int64_t l1(Vec3i v) { return std::llabs(v.x) + std::llabs(v.y) + std::llabs(v.z); }
+std::int64_t sq(Vec3i v) { return v.x * v.x + v.y * v.y + v.z * v.z; }
+
+TaskFailure failure(TaskFailure::Kind k, CellIndex cell, std::string message) {
+  TaskFailure f;
+  f.kind = k;
+  f.cell = cell;
+  f.message = std::move(message);
+  return f;
+}
+
+// Minimum-cost perfect assignment of rows to columns (square matrix), the classic
+// potentials formulation (O(n^3)). Deterministic: ties go to the lowest column index.
+std::vector<std::size_t> hungarian(const std::vector<std::vector<Cost>>& a) {
+  const std::size_t n = a.size();
+  if (n == 0) return {};
+  const Cost inf = std::numeric_limits<Cost>::max() / 4;
+  std::vector<Cost> u(n + 1, 0), v(n + 1, 0);
+  std::vector<std::size_t> p(n + 1, 0), way(n + 1, 0);
+  for (std::size_t i = 1; i <= n; ++i) {
+    p[0] = i;
+    std::size_t j0 = 0;
+    std::vector<Cost> minv(n + 1, inf);
+    std::vector<bool> used(n + 1, false);
+    do {
+      used[j0] = true;
+      const std::size_t i0 = p[j0];
+      Cost delta = inf;
+      std::size_t j1 = 0;
+      for (std::size_t j = 1; j <= n; ++j) {
+        if (used[j]) continue;
+        const Cost cur = a[i0 - 1][j - 1] - u[i0] - v[j];
+        if (cur < minv[j]) {
+          minv[j] = cur;
+          way[j] = j0;
+        }
+        if (minv[j] < delta) {
+          delta = minv[j];
+          j1 = j;
+        }
+      }
+      for (std::size_t j = 0; j <= n; ++j) {
+        if (used[j]) {
+          u[p[j]] += delta;
+          v[j] -= delta;
+        } else {
+          minv[j] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[j0] != 0);
+    do {
+      const std::size_t j1 = way[j0];
+      p[j0] = p[j1];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  std::vector<std::size_t> row_to_col(n, 0);
+  for (std::size_t j = 1; j <= n; ++j) row_to_col[p[j] - 1] = j - 1;
+  return row_to_col;
+}
+
+// Candidate placements, best first.
+std::vector<Placement> candidate_placements(const Problem& p, std::size_t limit) {
+  std::vector<Placement> out;
+  if (p.placement == PlacementMode::fixed) {
+    out.push_back(Placement{});
+    return out;
+  }
+  std::map<TypeIndex, std::vector<CellIndex>> initial_by_type;
+  for (CellIndex i = 0; i < p.initial.size(); ++i) initial_by_type[p.initial.cell(i).type].push_back(i);
+  // (carries, rotation, |t|1, t): the order lower_bound_carries breaks ties in.
+  using Key = std::tuple<std::size_t, int, std::int64_t, Vec3i>;
+  auto collect = [&](bool type_only) {
+    std::vector<Key> keys;
+    std::map<Vec3i, std::size_t> votes;
+    for (const Rotation& r : Rotation::all()) {
+      votes.clear();
+      for (CellIndex e = 0; e < p.expected.size(); ++e) {
+        const Vec3i placed = r.apply(p.expected.cell(e).at);
+        auto it = initial_by_type.find(p.expected.cell(e).type);
+        if (it == initial_by_type.end()) continue;
+        for (CellIndex i : it->second)
+          if (type_only || fills(p, i, e, r)) ++votes[p.initial.cell(i).at - placed];
+      }
+      for (const auto& [t, n] : votes) keys.emplace_back(p.expected.size() - n, r.index(), l1(t), t);
+    }
+    std::sort(keys.begin(), keys.end());
+    return keys;
+  };
+  const LowerBound lb = lower_bound_carries(p);
+  out.push_back(lb.placement);
+  std::vector<Key> keys = collect(false);
+  if (keys.empty()) keys = collect(true);
+  for (const Key& k : keys) {
+    if (out.size() >= limit) break;
+    const Placement c{Rotation::from_index(std::get<1>(k)), std::get<3>(k)};
+    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  }
+  return out;
+}
+
+// One run of the direct planner under one placement.
+class Direct {
+ public:
+  Direct(const Problem& p, const Placement& pl) : p_(p), pl_(pl), state_(initial_state(p)) {
+    const std::size_t n = p.initial.size();
+    for (CellIndex e = 0; e < p.expected.size(); ++e) {
+      const Cell& ec = p.expected.cell(e);
+      tpos_.push_back(pl.apply(ec.at));
+      trot_.push_back(pl.rotation * ec.orientation);
+      target_at_[tpos_.back()] = e;
+    }
+    for (CellIndex i = 0; i < n; ++i) occ_[state_.at[i]] = i;
+    // Pinned ids.
+    pinned_to_.assign(n, kNoCell);
+    for (CellIndex e = 0; e < p.expected.size(); ++e)
+      if (!p.expected.cell(e).id.empty()) pinned_to_[p.initial.find(p.expected.cell(e).id)] = e;
+    // Keep what already fills its position.
+    goal_.assign(n, kNoCell);
+    std::vector<bool> taken(p.expected.size(), false);
+    for (CellIndex e = 0; e < p.expected.size(); ++e) {
+      const CellIndex c = p.initial.at(tpos_[e]);
+      if (c == kNoCell || !fills(p, c, e, pl.rotation)) continue;
+      if (pinned_to_[c] != kNoCell && pinned_to_[c] != e) continue;
+      goal_[c] = e;
+      taken[e] = true;
+    }
+    for (CellIndex c = 0; c < n; ++c)
+      if (goal_[c] == kNoCell && pinned_to_[c] != kNoCell) {
+        goal_[c] = pinned_to_[c];
+        taken[pinned_to_[c]] = true;
+      }
+    // The rest, type by type.
+    std::map<TypeIndex, std::pair<std::vector<CellIndex>, std::vector<CellIndex>>> pools;
+    for (CellIndex c = 0; c < n; ++c)
+      if (goal_[c] == kNoCell) pools[p.initial.cell(c).type].first.push_back(c);
+    for (CellIndex e = 0; e < p.expected.size(); ++e)
+      if (!taken[e]) pools[p.expected.cell(e).type].second.push_back(e);
+    for (auto& [type, pool] : pools) {
+      const auto& [cells, targets] = pool;
+      std::vector<std::vector<Cost>> cost(cells.size(), std::vector<Cost>(targets.size(), 0));
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        for (std::size_t j = 0; j < targets.size(); ++j) {
+          const CellIndex c = cells[i], e = targets[j];
+          // Squared carry length; a cell already at the position (only its orientation is
+          // wrong) costs the least, so it turns in place.
+          cost[i][j] = 4 * sq(tpos_[e] - state_.at[c]) +
+                       (p.initial.catalog().equivalent(type, state_.orientation[c], trot_[e]) ? 0 : 1);
+        }
+      const auto match = hungarian(cost);  // validate(p) makes the pools the same size
+      for (std::size_t i = 0; i < cells.size(); ++i) goal_[cells[i]] = targets[match[i]];
+    }
+    if (p.initial.arm) {
+      const CellIndex a = p.initial.find(p.initial.arm->front().cell);
+      if (a != kNoCell) last_ = front_of(p.initial, a, p.initial.arm->front().face);
+    } else if (n > 0) {
+      last_ = state_.at[0];
+    }
+  }
+
+  // Runs to the end or to the budget: true when every cell is where it belongs.
+  bool run(std::size_t max_steps) {
+    while (tasks_.size() <= max_steps) {
+      rebuild();
+      if (remaining_ == 0) return true;
+      if (direct_move()) continue;
+      if (swap_move()) continue;
+      if (park_move()) continue;
+      diagnose("no valid move or park");
+      return false;
+    }
+    rebuild();
+    diagnose("the step budget ran out");
+    return false;
+  }
+
+  // Why the run stopped: what holds each remaining cell back.
+  void diagnose(const std::string& why) {
+    std::size_t cut = 0, occupied = 0, other = 0;
+    for (CellIndex c = 0; c < goal_.size(); ++c) {
+      if (done(c)) continue;
+      const CellIndex o = occupant(tpos_[goal_[c]]);
+      if (cut_[c]) ++cut;
+      else if (o != kNoCell && o != c) ++occupied;
+      else ++other;
+    }
+    diagnosis_ = why + " after " + std::to_string(tasks_.size()) + " tasks: " + std::to_string(remaining_) +
+                 " cells not yet placed (" + std::to_string(cut) + " articulation points, " +
+                 std::to_string(occupied) + " with their target held, " + std::to_string(other) +
+                 " with a landing that touches no interface or faces a functional face)";
+  }
+  const std::string& diagnosis() const { return diagnosis_; }
+
+  std::vector<Task>& tasks() { return tasks_; }
+  std::vector<CellIndex> filled_by() const {
+    std::vector<CellIndex> out(p_.expected.size(), kNoCell);
+    for (CellIndex c = 0; c < goal_.size(); ++c) out[goal_[c]] = c;
+    return out;
+  }
+
+ private:
+  bool done(CellIndex c) const {
+    const CellIndex e = goal_[c];
+    return state_.at[c] == tpos_[e] &&
+           p_.initial.catalog().equivalent(p_.initial.cell(c).type, state_.orientation[c], trot_[e]);
+  }
+  bool is_target(Vec3i q) const { return target_at_.count(q) != 0; }
+  CellIndex occupant(Vec3i q) const {
+    auto it = occ_.find(q);
+    return it == occ_.end() ? kNoCell : it->second;
+  }
+  const CellType& type_of(CellIndex c) const { return p_.initial.type_of(c); }
+  bool interface(CellIndex c, const Rotation& o, Dir world) const {
+    return type_of(c).has_interface(o.inverse().apply(world));
+  }
+
+  void rebuild() {
+    const Configuration body = configuration_of(p_, state_);
+    cut_.assign(p_.initial.size(), false);
+    for (CellIndex c : body.articulation_points()) cut_[c] = true;
+    remaining_ = 0;
+    for (CellIndex c = 0; c < goal_.size(); ++c)
+      if (!done(c)) ++remaining_;
+  }
+
+  // Whether cell c may go to q in orientation o now: q is empty (or c's own position),
+  // c is no articulation point, the landing clears every functional face and touches the
+  // rest through two interfaces; `cut` marks the articulation points of the body.
+  bool valid(CellIndex c, Vec3i q, const Rotation& o, const std::vector<bool>& cut) const {
+    auto occupant_ex = [&](Vec3i x) {
+      const CellIndex d = occupant(x);
+      return d == c ? kNoCell : d;
+    };
+    if (occupant_ex(q) != kNoCell) return false;
+    if (cut[c]) return false;
+    bool touches = false;
+    for (Dir w : kDirs) {
+      const CellIndex d = occupant_ex(step(q, w));
+      if (d == kNoCell) continue;
+      const bool mine = interface(c, o, w);
+      const bool theirs = interface(d, state_.orientation[d], opposite(w));
+      if (!mine || !theirs) return false;  // a functional face would face a cell
+      touches = true;
+    }
+    return touches || p_.initial.size() == 1;
+  }
+
+  void push(CellIndex c, Vec3i q, const Rotation& o, TaskPhase phase) {
+    if (visited_.empty()) visited_.insert(hash_after(c, state_.at[c], state_.orientation[c]));
+    visited_.insert(hash_after(c, q, o));
+    Task t;
+    t.phase = phase;
+    t.moves.push_back({c, state_.at[c], q, state_.orientation[c], o});
+    occ_.erase(state_.at[c]);
+    occ_[q] = c;
+    apply_task(state_, t);
+    tasks_.push_back(std::move(t));
+    last_ = q;
+  }
+
+  // (distance from the previous move's end, carry length, cell): smaller is better.
+  using Score = std::tuple<std::int64_t, std::int64_t, CellIndex>;
+  Score score(CellIndex c, Vec3i q) const { return {l1(state_.at[c] - last_), l1(q - state_.at[c]), c}; }
+
+  bool direct_move() {
+    std::optional<Score> best;
+    CellIndex pick = kNoCell;
+    for (CellIndex c = 0; c < goal_.size(); ++c) {
+      if (done(c)) continue;
+      const CellIndex e = goal_[c];
+      if (!valid(c, tpos_[e], trot_[e], cut_)) continue;
+      const Score s = score(c, tpos_[e]);
+      if (!best || s < *best) {
+        best = s;
+        pick = c;
+      }
+    }
+    if (pick == kNoCell) return false;
+    push(pick, tpos_[goal_[pick]], trot_[goal_[pick]], TaskPhase::grow);
+    return true;
+  }
+
+  // A cell takes another unpinned free target of its type; the cell assigned to that
+  // target takes over its goal.
+  bool swap_move() {
+    std::optional<std::tuple<bool, Score>> best;
+    CellIndex pick = kNoCell, pick_e = kNoCell;
+    for (CellIndex c = 0; c < goal_.size(); ++c) {
+      if (pinned_to_[c] != kNoCell || cut_[c]) continue;
+      // Cells already in place do not relay: measured, it churns more than it unblocks.
+      if (done(c)) continue;
+      const bool c_done = false;
+      for (CellIndex d = 0; d < goal_.size(); ++d) {
+        if (d == c || done(d) || pinned_to_[d] != kNoCell) continue;
+        if (p_.initial.cell(d).type != p_.initial.cell(c).type) continue;
+        const CellIndex e = goal_[d];
+        if (!valid(c, tpos_[e], trot_[e], cut_)) continue;
+        const auto s = std::make_tuple(c_done, score(c, tpos_[e]));
+        if (!best || s < *best) {
+          best = s;
+          pick = c;
+          pick_e = e;
+        }
+      }
+    }
+    if (pick == kNoCell) return false;
+    CellIndex other = kNoCell;
+    for (CellIndex d = 0; d < goal_.size(); ++d)
+      if (goal_[d] == pick_e) other = d;
+    std::swap(goal_[pick], goal_[other]);
+    push(pick, tpos_[pick_e], trot_[pick_e], TaskPhase::grow);
+    return true;
+  }
+
+  // Parks: some cell (not done first; the last moved cell never) to a free non-target
+  // position next to the body, in an orientation that keeps the body valid; the one after
+  // which the most direct moves are valid, then the cheaper one.
+  bool park_move() {
+    const std::size_t n = p_.initial.size();
+    struct Cand {
+      bool on_target;  // a free target position: a park of last resort
+      std::size_t unblocked;
+      std::size_t stuck;  // cells not in place that are articulation points after the park
+      bool was_done;
+      std::int64_t cost;
+      CellIndex c;
+      Vec3i q;
+      Rotation o;
+    };
+    std::optional<Cand> best;
+    auto better = [](const Cand& a, const Cand& b) {
+      if (a.on_target != b.on_target) return !a.on_target;
+      if (a.unblocked != b.unblocked) return a.unblocked > b.unblocked;
+      if (a.stuck != b.stuck) return a.stuck < b.stuck;
+      if (a.was_done != b.was_done) return !a.was_done;
+      if (a.cost != b.cost) return a.cost < b.cost;
+      if (a.c != b.c) return a.c < b.c;
+      return a.q < b.q;
+    };
+    const CellIndex last_cell = tasks_.empty() ? kNoCell : tasks_.back().moves.front().cell;
+    // Free positions next to the body that no target holds, sorted.
+    std::vector<Vec3i> spots;
+    {
+      std::unordered_set<Vec3i, Vec3iHash> seen;
+      for (CellIndex d = 0; d < n; ++d)
+        for (Dir w : kDirs) {
+          const Vec3i q = step(state_.at[d], w);
+          if (occupant(q) == kNoCell && seen.insert(q).second) spots.push_back(q);
+        }
+      std::sort(spots.begin(), spots.end());
+    }
+    for (CellIndex c = 0; c < n; ++c) {
+      if (cut_[c] || c == last_cell) continue;
+      const Vec3i goal_at = tpos_[goal_[c]];
+      // The nearest few spots (park there, then on to the goal), each in the first
+      // orientation that is valid: the current, the goal's, then all 24.
+      std::vector<std::pair<std::int64_t, Vec3i>> near;
+      for (const Vec3i& q : spots) near.push_back({l1(q - state_.at[c]) + l1(goal_at - q), q});
+      std::sort(near.begin(), near.end());
+      std::size_t tried = 0;
+      for (const auto& [cost, q] : near) {
+        if (tried >= 4) break;
+        std::optional<Rotation> o;
+        if (valid(c, q, state_.orientation[c], cut_)) {
+          o = state_.orientation[c];
+        } else if (valid(c, q, trot_[goal_[c]], cut_)) {
+          o = trot_[goal_[c]];
+        } else {
+          for (const Rotation& r : Rotation::all())
+            if (valid(c, q, r, cut_)) {
+              o = r;
+              break;
+            }
+        }
+        if (!o) continue;
+        const std::uint64_t h = hash_after(c, q, *o);
+        if (visited_.count(h)) continue;  // never back to a body seen before
+        ++tried;
+        const auto [unblocked, stuck] = lookahead(c, q, *o);
+        Cand cand{is_target(q), unblocked, stuck, done(c), cost, c, q, *o};
+        if (!best || better(cand, *best)) best = cand;
+      }
+    }
+    if (!best) return false;
+    push(best->c, best->q, best->o, TaskPhase::melt);
+    return true;
+  }
+
+  // A hash of the body (positions and orientations of every cell) after c goes to q in o.
+  std::uint64_t hash_after(CellIndex c, Vec3i q, const Rotation& o) const {
+    std::uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (CellIndex d = 0; d < state_.at.size(); ++d) {
+      const Vec3i x = d == c ? q : state_.at[d];
+      const int r = d == c ? o.index() : state_.orientation[d].index();
+      for (std::uint64_t v : {static_cast<std::uint64_t>(x.x), static_cast<std::uint64_t>(x.y),
+                              static_cast<std::uint64_t>(x.z), static_cast<std::uint64_t>(r)}) {
+        h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+        h *= 0xBF58476D1CE4E5B9ull;
+      }
+    }
+    return h;
+  }
+
+  // After c moves to q in orientation o: how many direct moves would be valid, and how
+  // many cells not in place would be articulation points.
+  std::pair<std::size_t, std::size_t> lookahead(CellIndex c, Vec3i q, const Rotation& o) {
+    BodyState s = state_;
+    s.at[c] = q;
+    s.orientation[c] = o;
+    const Configuration body = configuration_of(p_, s);
+    std::vector<bool> cut(p_.initial.size(), false);
+    for (CellIndex d : body.articulation_points()) cut[d] = true;
+    // Evaluate in the hypothetical state.
+    std::swap(state_, s);
+    occ_.erase(s.at[c]);
+    occ_[q] = c;
+    std::size_t count = 0, stuck = 0;
+    for (CellIndex d = 0; d < goal_.size(); ++d) {
+      if (done(d)) continue;
+      if (cut[d]) ++stuck;
+      if (d != c && valid(d, tpos_[goal_[d]], trot_[goal_[d]], cut)) ++count;
+    }
+    occ_.erase(q);
+    occ_[s.at[c]] = c;
+    std::swap(state_, s);
+    return {count, stuck};
+  }
+
+  const Problem& p_;
+  Placement pl_;
+  BodyState state_;
+  std::vector<Vec3i> tpos_;
+  std::vector<Rotation> trot_;
+  std::unordered_map<Vec3i, CellIndex, Vec3iHash> target_at_;
+  std::unordered_map<Vec3i, CellIndex, Vec3iHash> occ_;
+  std::vector<CellIndex> pinned_to_, goal_;
+  std::vector<bool> cut_;
+  std::size_t remaining_ = 0;
+  Vec3i last_;
+  std::vector<Task> tasks_;
+  std::string diagnosis_;
+  std::unordered_set<std::uint64_t> visited_;  // bodies passed through (hashes)
+};
+
+}  // namespace
+
+TaskResult plan_tasks_direct(const Problem& p, const DirectPlannerOptions& options) {
+  using K = TaskFailure::Kind;
+  TaskResult result;
+  if (auto d = p.initial.validate(false)) {
+    result.failure = failure(K::invalid_problem, d->cell, "initial configuration: " + d->message);
+    return result;
+  }
+  if (auto d = p.expected.validate(false)) {
+    result.failure = failure(K::invalid_problem, d->cell, "expected configuration: " + d->message);
+    return result;
+  }
+  if (auto d = validate(p)) {
+    result.failure = failure(K::invalid_problem, d->cell, d->message);
+    return result;
+  }
+  const std::size_t n = p.initial.size();
+  const std::size_t budget = options.max_steps ? options.max_steps : 4 * n + 16;
+  const std::size_t lower = lower_bound_carries(p).carries;
+  std::string first_diagnosis;
+  for (const Placement& pl : candidate_placements(p, std::max<std::size_t>(options.placements_tried, 1))) {
+    Direct d(p, pl);
+    if (!d.run(budget)) {
+      if (first_diagnosis.empty()) first_diagnosis = d.diagnosis();
+      continue;
+    }
+    TaskPlan plan;
+    plan.planner = "direct";
+    plan.placement = pl;
+    plan.tasks = std::move(d.tasks());
+    plan.filled_by = d.filled_by();
+    plan.stats.lower_bound_carries = lower;
+    plan.stats = recount_task_stats(plan, n);
+    if (auto v = check_task_plan(p, plan)) {
+      result.failure = failure(K::internal, v->cell, "the direct planner's own replay check failed: " + v->message);
+      return result;
+    }
+    result.plan = std::move(plan);
+    return result;
+  }
+  const std::string why = "the direct planner found no valid move order within " + std::to_string(budget) +
+                          " tasks under any of the placements it tried (under the first: " +
+                          first_diagnosis + ")";
+  if (options.paper_fallback) {
+    TaskResult paper = plan_tasks_paper(p);
+    if (paper) {
+      paper.plan->planner = "direct (paper fallback)";
+      return paper;
+    }
+    result.failure = paper.failure;
+    result.failure->message = why + ", and the paper planner failed too: " + result.failure->message;
+    return result;
+  }
+  result.failure = failure(K::no_order, kNoCell, why);
+  return result;
+}
+
+}  // namespace cellsat
