@@ -4,6 +4,7 @@
 // same seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <string>
@@ -38,6 +39,7 @@ TEST(Planner, KnowsThePaperPlanner) {
   const auto names = planner_names();
   ASSERT_FALSE(names.empty());
   EXPECT_EQ(names[0], "paper");
+  EXPECT_NE(std::find(names.begin(), names.end(), "direct"), names.end());
   PlanOptions o;
   o.planner = "magic";
   const PlanResult r = plan(small_problem(), o);
@@ -135,6 +137,24 @@ TEST(Planner, SmallProblemWithASortPassesVerify) {
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
                  << v.violation->message;
   EXPECT_GE(r.plan->stats.group_carries, 1u);
+}
+
+// The direct planner moves only what must move: on the small problem, fewer motions than
+// the paper's, and the verifier accepts the plan.
+TEST(Planner, DirectPlannerPlansWithFewerMotions) {
+  const Problem p = small_problem();
+  PlanOptions o;
+  o.planner = "direct";
+  const PlanResult direct = plan(p, o);
+  ASSERT_TRUE(direct) << to_string(direct.status) << ": " << direct.message;
+  const VerifyReport v = verify(p, *direct.plan);
+  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  EXPECT_EQ(direct.plan->planner, "direct");
+  const PlanResult paper = plan(p, {});
+  ASSERT_TRUE(paper);
+  EXPECT_LT(direct.plan->stats.motions, paper.plan->stats.motions);
+  EXPECT_GE(direct.plan->stats.carries, direct.plan->stats.lower_bound_carries);
 }
 
 // End to end on the 16-cell example: task, path and joint planning with collision checks,

@@ -375,7 +375,13 @@ TEST(TaskDirect, InvalidProblemIsReported) {
 // failure whose reason the test confirms. Prints the medians for docs/planners.md.
 TEST(TaskDirect, RandomProblemsGiveValidPlans) {
   std::mt19937_64 rng(test_args::seed(0xD1EC7));
-  const int cases = test_args::cases(220);
+  // 220 cases take about 12 minutes in Release (stalled searches dominate): the suite runs
+  // 40 (6 under the sanitizers); docs/planners.md's figures are from `--cases 220`.
+#ifdef CELLSAT_SANITIZED
+  const int cases = test_args::cases(6);
+#else
+  const int cases = test_args::cases(40);
+#endif
   int made = 0, direct = 0, fallback = 0, failed = 0, fixed_failed = 0;
   std::vector<double> ratio, paper_ratio, moved_share;
   std::size_t tasks_sum = 0, paper_tasks_sum = 0, lb_sum = 0;

@@ -202,7 +202,7 @@ int main(int argc, char** argv) {
   CLI::App* plan_cmd = app.add_subcommand("plan", "Plan a problem; the plan is verified, then written atomically");
   plan_cmd->add_option("PROBLEM", plan_args.problem, "The problem file")->required();
   plan_cmd->add_option("-o,--output", plan_args.out, "The plan file to write (JSON)")->required();
-  plan_cmd->add_option("--planner", plan_args.planner, "The planner: paper")->capture_default_str();
+  plan_cmd->add_option("--planner", plan_args.planner, "The planner: paper or direct")->capture_default_str();
   plan_cmd->add_option("--seed", plan_args.seed, "Seed of the random choices")->capture_default_str();
   plan_cmd->add_option("--time-limit", plan_args.time_limit, "Seconds of planning at most (0: no limit)")
       ->check(CLI::NonNegativeNumber)

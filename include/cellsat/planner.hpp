@@ -37,7 +37,9 @@ enum class PlanStatus : std::uint8_t {
 std::string_view to_string(PlanStatus s);
 
 struct PlanOptions {
-  std::string planner = "paper";  // planner_names()
+  // planner_names(): "paper" (the paper's classify, melt, sort, grow) or "direct" (moves
+  // only the cells that must move; docs/planners.md).
+  std::string planner = "paper";
   std::uint64_t seed = 1;
   double time_limit_s = 0.0;      // wall-clock budget; 0: none
   // Asked before every motion evaluation (and between tasks): true stops planning.

@@ -26,7 +26,7 @@ std::string_view to_string(PlanStatus s) {
   return "unknown";
 }
 
-std::vector<std::string_view> planner_names() { return {"paper"}; }
+std::vector<std::string_view> planner_names() { return {"paper", "direct"}; }
 
 namespace {
 
@@ -72,11 +72,11 @@ class Planner {
     if (opt_.time_limit_s > 0.0)
       deadline_ = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.time_limit_s));
     if (auto why = check_problem()) return failed(PlanStatus::invalid_problem, *why);
-    if (opt_.planner != "paper")
-      return failed(PlanStatus::unknown_planner, "no planner named '" + opt_.planner + "' (known: paper)");
+    if (opt_.planner != "paper" && opt_.planner != "direct")
+      return failed(PlanStatus::unknown_planner, "no planner named '" + opt_.planner + "' (known: paper, direct)");
 
     // 1. Task planning.
-    TaskResult tasks = plan_tasks_paper(p_);
+    TaskResult tasks = opt_.planner == "paper" ? plan_tasks_paper(p_) : plan_tasks_direct(p_);
     const double task_ms = ms_since(t0);
     if (!tasks) {
       PlanResult r = failed(PlanStatus::no_tasks, tasks.failure ? tasks.failure->message : "no task plan");
