@@ -455,7 +455,7 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
             << tasks_sum << " tasks for a lower bound of " << lb_sum << ", median tasks / lower bound "
             << median(ratio) << ", median share of cells moved " << median(moved_share) << "; paper (" << paper_planned
             << " problems of <= 64 cells): median tasks / lower bound " << median(paper_ratio) << "\n";
-  EXPECT_GE(made, 200);
+  EXPECT_GE(made, cases * 9 / 10) << "most random problems must be generated";
   // Measured (docs/planners.md): about 60 % plan directly; the rest through the fallback.
   EXPECT_GE(direct, made / 2);
   EXPECT_EQ(failed, fixed_failed);
