@@ -25,6 +25,7 @@
 #include <unordered_set>
 
 #include "cellsat/task.hpp"
+#include "detail.hpp"
 
 namespace cellsat {
 
@@ -35,13 +36,7 @@ using Cost = std::int64_t;
 std::int64_t l1(Vec3i v) { return std::llabs(v.x) + std::llabs(v.y) + std::llabs(v.z); }
 std::int64_t sq(Vec3i v) { return v.x * v.x + v.y * v.y + v.z * v.z; }
 
-TaskFailure failure(TaskFailure::Kind k, CellIndex cell, std::string message) {
-  TaskFailure f;
-  f.kind = k;
-  f.cell = cell;
-  f.message = std::move(message);
-  return f;
-}
+using task_detail::failure;
 
 // Minimum-cost perfect assignment of rows to columns (square matrix), the classic
 // potentials formulation (O(n^3)). Deterministic: ties go to the lowest column index.
@@ -482,16 +477,8 @@ class Direct {
 TaskResult plan_tasks_direct(const Problem& p, const DirectPlannerOptions& options) {
   using K = TaskFailure::Kind;
   TaskResult result;
-  if (auto d = p.initial.validate(false)) {
-    result.failure = failure(K::invalid_problem, d->cell, "initial configuration: " + d->message);
-    return result;
-  }
-  if (auto d = p.expected.validate(false)) {
-    result.failure = failure(K::invalid_problem, d->cell, "expected configuration: " + d->message);
-    return result;
-  }
-  if (auto d = validate(p)) {
-    result.failure = failure(K::invalid_problem, d->cell, d->message);
+  if (auto f = task_detail::invalid_problem(p)) {
+    result.failure = std::move(f);
     return result;
   }
   const std::size_t n = p.initial.size();

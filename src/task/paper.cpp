@@ -17,6 +17,7 @@
 #include <numeric>
 
 #include "cellsat/task.hpp"
+#include "detail.hpp"
 
 namespace cellsat {
 
@@ -97,13 +98,7 @@ std::optional<Rotation> plate_orientation(const CellType& t, const Rotation& cur
   return std::nullopt;
 }
 
-TaskFailure failure(TaskFailure::Kind k, CellIndex cell, std::string message) {
-  TaskFailure f;
-  f.kind = k;
-  f.cell = cell;
-  f.message = std::move(message);
-  return f;
-}
+using task_detail::failure;
 
 struct Row {
   std::size_t layer = 0;
@@ -347,16 +342,8 @@ Rotation rotation_mapping(Dir a, Dir b, Dir c, Dir d) {
 TaskResult plan_tasks_paper(const Problem& p, const PaperPlannerOptions& options) {
   using K = TaskFailure::Kind;
   TaskResult result;
-  if (auto d = p.initial.validate(false)) {
-    result.failure = failure(K::invalid_problem, d->cell, "initial configuration: " + d->message);
-    return result;
-  }
-  if (auto d = p.expected.validate(false)) {
-    result.failure = failure(K::invalid_problem, d->cell, "expected configuration: " + d->message);
-    return result;
-  }
-  if (auto d = validate(p)) {
-    result.failure = failure(K::invalid_problem, d->cell, d->message);
+  if (auto f = task_detail::invalid_problem(p)) {
+    result.failure = std::move(f);
     return result;
   }
   const std::vector<Frame> frames = all_frames();

@@ -1,5 +1,6 @@
 // Task plans: replay from the initial configuration and the invariants of every task.
 #include "cellsat/task.hpp"
+#include "detail.hpp"
 
 #include <algorithm>
 #include <unordered_map>
@@ -208,5 +209,27 @@ std::optional<TaskViolation> check_task_plan(const Problem& problem, const TaskP
     return violation(K::stats_mismatch, plan.tasks.size(), kNoCell, "stats do not match the tasks");
   return std::nullopt;
 }
+
+namespace task_detail {
+
+TaskFailure failure(TaskFailure::Kind k, CellIndex cell, std::string message) {
+  TaskFailure f;
+  f.kind = k;
+  f.cell = cell;
+  f.message = std::move(message);
+  return f;
+}
+
+std::optional<TaskFailure> invalid_problem(const Problem& p) {
+  using K = TaskFailure::Kind;
+  if (auto d = p.initial.validate(false))
+    return failure(K::invalid_problem, d->cell, "initial configuration: " + d->message);
+  if (auto d = p.expected.validate(false))
+    return failure(K::invalid_problem, d->cell, "expected configuration: " + d->message);
+  if (auto d = validate(p)) return failure(K::invalid_problem, d->cell, d->message);
+  return std::nullopt;
+}
+
+}  // namespace task_detail
 
 }  // namespace cellsat
