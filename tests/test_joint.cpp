@@ -1037,6 +1037,70 @@ TEST(Joint, CheckedMotionFailsWhenEveryCandidateCollides) {
     if (!std::isnan(ok.motion->scores[i])) EXPECT_LE(ok.motion->scores[i], ok.motion->clearance);
 }
 
+// first_free (what path searches use) finds a motion exactly when the clearance pick does,
+// picks a collision-free candidate, measures nothing, and ends in the same posture: the
+// planner's refinement with the freest pick cannot lose a route the search found. Crawls
+// from c00 to every free top face of a 3 x 3 plate with a block on it, and several seeds.
+TEST(Joint, FirstFreeAgreesWithTheFreestPick) {
+  std::vector<Cell> cells = plate();
+  cells.push_back(make_cell("block", "power", {1, 1, 1}));
+  const Configuration body = make_body(cells);
+  const CollisionWorld world(body);
+  JointPlanOptions ff;
+  ff.pick = CandidatePick::first_free;
+  int planned = 0, refused = 0;
+  const int seeds = test_args::cases(4);
+  for (int seed = 0; seed < seeds; ++seed)
+    for (const char* to : {"c02", "c12", "c20", "c21", "c22", "c01"}) {
+      StepMotionRequest r;
+      r.base_cell = {0, 0, 0};
+      r.base_face = Dir::pz;
+      r.from_cell = {1, 0, 0};
+      r.from_face = Dir::pz;
+      r.to_cell = named(cells, to).at;
+      r.to_face = Dir::pz;
+      const auto choices =
+          dock_choices(arm(), relative_site(r.base_cell, r.base_face, r.from_cell, r.from_face), kAnyKey, Joints::Zero());
+      ASSERT_FALSE(choices.empty());
+      r.start = choices.front().q;
+      MotionScene scene;
+      scene.world = &world;
+      scene.base_cell = body.find("c00");
+      scene.from_cell = body.find("c10");
+      scene.to_cell = body.find(to);
+      const CheckedMotionResult full = plan_checked_step_motion(arm(), r, scene, {}, static_cast<std::uint64_t>(seed));
+      const CheckedMotionResult fast = plan_checked_step_motion(arm(), r, scene, ff, static_cast<std::uint64_t>(seed));
+      ASSERT_EQ(bool(full), bool(fast)) << to << " seed " << seed << ": " << full.reason << " / " << fast.reason;
+      if (!full) {
+        ++refused;
+        EXPECT_EQ(fast.failure, full.failure);
+        continue;
+      }
+      ++planned;
+      EXPECT_TRUE(std::isnan(fast.motion->clearance));
+      EXPECT_EQ(fast.motion->motion.best().rows.q.back(), full.motion->motion.best().rows.q.back());
+      ArmMotion am;
+      am.arm = &arm();
+      am.base_frame = site_frame(r.base_cell, r.base_face);
+      am.rows = &fast.motion->motion.best().rows;
+      am.base_cell = scene.base_cell;
+      am.from_cell = scene.from_cell;
+      am.to_cell = scene.to_cell;
+      EXPECT_TRUE(check_sweep(world, am).free());
+      // The shortest collision-free candidate: none shorter is free.
+      const auto& cands = fast.motion->motion.candidates;
+      const double len = cands[fast.motion->motion.chosen].path_length;
+      for (std::size_t i = 0; i < cands.size(); ++i) {
+        if (!(cands[i].path_length < len)) continue;
+        am.rows = &cands[i].rows;
+        am.phases.reset();
+        EXPECT_FALSE(check_sweep(world, am).free()) << "candidate " << i << " is shorter and free";
+      }
+    }
+  EXPECT_GT(planned, 0);
+  std::cout << "[ joint    ] first_free vs freest: " << planned << " planned, " << refused << " refused by both\n";
+}
+
 TEST(Joint, CrawlCarryCrawlGroupCarryPassVerify) {
   Builder b(plate(), {site("c00", Dir::pz), site("c10", Dir::pz)});
   Joints q = b.start(site("c00", Dir::pz));

@@ -378,6 +378,81 @@ TEST(Path, CarryRoutePassesVerify) {
   EXPECT_EQ(r2.evaluations, 0u);
 }
 
+// A search run with first_free evaluations (the planner's way) finds the same route as one
+// that measures every clearance, and reevaluate() with the freest pick turns each of its
+// steps into exactly the step the measuring oracle gives for that edge: same seed, same
+// candidates, same end posture. Checked on crawl routes in random bodies and on a carry
+// with a park, where the body changes mid-route.
+TEST(Path, FirstFreeSearchRefinesToTheFreestSteps) {
+  std::mt19937_64 rng(test_args::seed(0x51f7ull));
+  const int cases = test_args::cases(6);
+  JointPlanOptions first_free;
+  first_free.pick = CandidatePick::first_free;
+  int routes = 0;
+  for (int c = 0; c < cases; ++c) {
+    const std::vector<Cell> cells = c % 2 ? block(4, 4) : ell(4, 3);
+    const Configuration body = make_body(cells);
+    const std::uint64_t seed = rng();
+    MotionOracle fast(body, {}, first_free, seed), full(body, {}, {}, seed);
+    std::vector<Site> free;
+    for (const Cell& cell : cells)
+      for (Dir d : kDirs)
+        if (fast.free_site(Site{cell.id, d})) free.push_back(Site{cell.id, d});
+    const Site a = free[rng() % free.size()];
+    const auto targets = fast.crawl_targets(a, a);
+    if (targets.empty()) continue;
+    const Site b = targets[rng() % targets.size()];
+    const auto q = fast.docked_posture(a, b);
+    if (!q) continue;
+    const DockedState s{{a, b}, *q};
+    const Site goal = free[rng() % free.size()];
+    RouteOptions opt;
+    opt.max_evaluations = 150;
+    const Route r1 = plan_crawl(fast, s, {goal}, opt), r2 = plan_crawl(full, s, {goal}, opt);
+    ASSERT_EQ(r1.ok(), r2.ok()) << "case " << c;
+    ASSERT_EQ(r1.steps.size(), r2.steps.size()) << "case " << c;
+    routes += r1.ok();
+    for (std::size_t k = 0; k < r1.steps.size(); ++k) {
+      EXPECT_FALSE(r1.steps[k].clearance.has_value());  // first_free: unmeasured
+      const StepOutcome again = fast.reevaluate(r1.steps[k], r1.steps[k].joints.q.front(), CandidatePick::freest);
+      ASSERT_TRUE(again) << again.reason;
+      EXPECT_EQ(again.step->joints.q, r2.steps[k].joints.q) << "case " << c << " step " << k;
+      EXPECT_EQ(again.step->joints.t, r2.steps[k].joints.t);
+      EXPECT_EQ(again.step->clearance, r2.steps[k].clearance);
+      EXPECT_EQ(again.step->joints.q.back(), r1.steps[k].joints.q.back());
+    }
+  }
+  EXPECT_GT(routes, 0);
+
+  // A carry that has to park on the way (ParkAndRegripPassesVerify's bar of 8).
+  const std::vector<Cell> bar = block(8, 1);
+  const Configuration body = make_body(bar);
+  MotionOracle fast(body, {}, first_free, 7);
+  const DockedState s = start_state(fast, site("c00", Dir::pz), site("c10", Dir::pz));
+  const Route r = plan_carry(fast, s, "c00", {8, 0, 0}, Rotation{});
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_GE(r.parks, 1u);
+  // Refine step by step in the body as each step leaves it; the refined route verifies,
+  // clearances included.
+  std::vector<Cell> now = bar;
+  std::vector<Step> refined;
+  for (const Step& st : r.steps) {
+    MotionOracle o(make_body(now), {}, first_free, 7);
+    StepOutcome again = o.reevaluate(st, st.joints.q.front(), CandidatePick::freest);
+    ASSERT_TRUE(again) << again.reason;
+    EXPECT_EQ(again.step->joints.q.back(), st.joints.q.back());
+    EXPECT_TRUE(again.step->clearance.has_value());
+    for (const MovedCell& m : st.moved)
+      for (Cell& cell : now)
+        if (cell.id == m.cell) {
+          cell.at = m.at;
+          cell.orientation = m.orientation;
+        }
+    refined.push_back(std::move(*again.step));
+  }
+  EXPECT_TRUE(verified(bar, s, refined));
+}
+
 // A rigid group of two cells (c22 and c12 beside it) moves so that c22 lands on c11 and c12
 // on c01: one carry_group step listing both cells, which passes the verifier.
 TEST(Path, GroupCarryPassesVerify) {

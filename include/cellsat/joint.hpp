@@ -112,6 +112,14 @@ struct MotionCandidate;
 // better; NaN counts as −∞. It sees the whole candidate: its rows and phase boundaries.
 using CandidateScorer = std::function<double(const MotionCandidate&)>;
 
+// How plan_checked_step_motion picks among the collision-free candidates.
+//  - freest: the one with the most clearance (DESIGN §6; what a plan's steps carry).
+//  - first_free: the shortest collision-free one, clearance not measured (NaN). A search
+//    only needs to know whether an edge has a motion, and most edges it evaluates are never
+//    flown; the planner re-evaluates the steps it keeps with `freest` (same candidates, since
+//    the candidates depend on the request and the seed only, and the same end posture).
+enum class CandidatePick : std::uint8_t { freest, first_free };
+
 struct JointPlanOptions {
   int candidates = 5;          // K random candidates, besides the direct one (the paper: 5)
   int via_points = 1;          // via points per random candidate
@@ -133,6 +141,7 @@ struct JointPlanOptions {
   std::vector<double> lift_heights{0.4, 1.0};
   double lift_spacing = 0.2;
   CandidateScorer scorer;      // empty: pick the shortest transfer in joint space
+  CandidatePick pick = CandidatePick::freest;  // plan_checked_step_motion only
 };
 
 // One candidate trajectory for the whole step.
@@ -281,7 +290,9 @@ struct CheckedMotionResult {
 };
 
 // plan_step_motion, with every candidate swept against the scene (check_sweep) and scored
-// by its clearance; the freest candidate wins (ties: shorter transfer, lower index). Fails
+// by its clearance; the freest candidate wins (ties: shorter transfer, lower index). With
+// options.pick == first_free the shortest collision-free candidate wins unmeasured
+// (clearance NaN); it is collision-free exactly when the freest pick is. Fails
 // with MotionFailure::collision, naming the direct candidate's contact, when every
 // candidate collides. `options.scorer` is ignored.
 CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMotionRequest& request,

@@ -81,13 +81,18 @@ class MotionOracle {
   // `body` needs no arm. Every edge draws its via points from a seed derived from `seed`
   // and the edge's key, so an edge's answer does not depend on what was asked before.
   MotionOracle(Configuration body, ArmModel arm = {}, JointPlanOptions options = {}, std::uint64_t seed = 0);
+  // The same, sharing a reach table already built for `arm` (building one takes ~6 ms; a
+  // planner makes an oracle per body state). A null table is built here.
+  MotionOracle(Configuration body, ArmModel arm, JointPlanOptions options, std::uint64_t seed,
+               std::shared_ptr<const ReachTable> reach);
   ~MotionOracle();
   MotionOracle(const MotionOracle&) = delete;
   MotionOracle& operator=(const MotionOracle&) = delete;
 
   const Configuration& body() const { return body_; }
   const ArmModel& arm() const { return arm_; }
-  const ReachTable& reach() const { return reach_; }
+  const ReachTable& reach() const { return *reach_; }
+  const std::shared_ptr<const ReachTable>& shared_reach() const { return reach_; }
   std::uint64_t seed() const { return seed_; }
   const OracleStats& stats() const { return stats_; }
   // The reach radius: the largest distance between a base site's centre and the centre of
@@ -137,10 +142,19 @@ class MotionOracle {
                                  const Rotation& orientation, const Joints& start);
   const JointPlanOptions& joint_options() const { return options_; }
 
+  // `step` (a crawl, carry or group carry this oracle's body allows, from posture `start`)
+  // evaluated again from scratch with the candidate pick `pick`: the same edge key, seed and
+  // candidates as crawl(), carry() or carry_group() would use, so the same end posture. A
+  // search run with CandidatePick::first_free finds a route cheaply; refining each of its
+  // steps with `freest` gives the clearance-picked motions a plan carries. Not cached.
+  StepOutcome reevaluate(const Step& step, const Joints& start, CandidatePick pick);
+
  private:
   const StepOutcome& remember(std::string key, StepOutcome outcome);
   StepOutcome evaluate_crawl(const Site& base, const Site& from, const Site& to, const Joints& start,
                              std::uint64_t seed);
+  StepOutcome carry_of(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,
+                       const Rotation& orientation, const Joints& start, std::uint64_t seed);
   StepOutcome evaluate_carry(const Site& base, const Site& grip, const std::vector<CellIndex>& group, Vec3i at,
                              const Rotation& orientation, const Joints& start, std::uint64_t seed);
 
@@ -148,7 +162,7 @@ class MotionOracle {
   ArmModel arm_;
   JointPlanOptions options_;
   std::uint64_t seed_ = 0;
-  ReachTable reach_;
+  std::shared_ptr<const ReachTable> reach_;
   double reach_radius_ = 0.0;
   std::unique_ptr<CollisionWorld> world_;  // the whole body; a carry removes its cell and restores it
   std::map<std::string, StepOutcome> cache_;

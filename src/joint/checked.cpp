@@ -86,14 +86,16 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
       return motion_clearance(*scene.world, pm).rows_min;
     };
     constexpr std::size_t kPiece = 16;
+    const bool first_free = options.pick == CandidatePick::first_free;
     for (std::size_t i : order) {
+      if (first_free && best != n_cand) break;
       const MotionCandidate& c = jm.candidates[i];
       m.rows = &c.rows;  // phases detected as the verifier detects them, so clearances agree
       m.phases.reset();
       const MotionPhases ph = motion_phases(m);
       const std::size_t lo = std::min(ph.separate_end, ph.dock_begin), hi = std::max(ph.separate_end, ph.dock_begin);
       const bool bounded = best != n_cand;
-      double cl = std::numeric_limits<double>::infinity();
+      double cl = first_free ? std::numeric_limits<double>::quiet_NaN() : std::numeric_limits<double>::infinity();
       if (bounded) {
         cl = std::min(piece_min(c, lo, lo), hi > lo ? piece_min(c, hi, hi) : cl);
         if (!(cl > best_score)) continue;
@@ -105,7 +107,9 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
                       std::to_string(sweep.contact->time) + " s)";
         continue;
       }
-      if (!bounded) {
+      if (first_free) {
+        // unmeasured: cl stays NaN
+      } else if (!bounded) {
         cl = motion_clearance(*scene.world, m).rows_min;
       } else {
         for (std::size_t r = lo + 1; r < hi && cl > best_score; r += kPiece)

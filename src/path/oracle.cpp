@@ -81,8 +81,13 @@ double wrap_pi(double a) {
 }  // namespace
 
 MotionOracle::MotionOracle(Configuration body, ArmModel arm, JointPlanOptions options, std::uint64_t seed)
-    : body_(std::move(body)), arm_(arm), options_(std::move(options)), seed_(seed), reach_(arm_) {
-  for (const RelativeSite& r : reach_.sites()) {
+    : MotionOracle(std::move(body), arm, std::move(options), seed, nullptr) {}
+
+MotionOracle::MotionOracle(Configuration body, ArmModel arm, JointPlanOptions options, std::uint64_t seed,
+                           std::shared_ptr<const ReachTable> reach)
+    : body_(std::move(body)), arm_(arm), options_(std::move(options)), seed_(seed), reach_(std::move(reach)) {
+  if (!reach_) reach_ = std::make_shared<const ReachTable>(arm_);
+  for (const RelativeSite& r : reach_->sites()) {
     const Eigen::Vector3d c = r.cell.cast() + 0.5 * unit(r.face).cast() - Eigen::Vector3d(0, 0, 0.5);
     reach_radius_ = std::max(reach_radius_, c.norm());
   }
@@ -111,7 +116,7 @@ std::vector<Site> MotionOracle::crawl_targets(const Site& base, const Site& from
   if (b == kNoCell) return out;
   const Vec3i bat = body_.cell(b).at;
   const Vec3i base_end = front_of(body_, b, base.face);
-  for (const RelativeSite& r : reach_.sites()) {
+  for (const RelativeSite& r : reach_->sites()) {
     const auto [at, face] = absolute_site(bat, base.face, r);
     const CellIndex c = body_.at(at);
     if (c == kNoCell) continue;
@@ -191,101 +196,127 @@ std::string MotionOracle::state_key(const DockedState& s) const {
   return k;
 }
 
-const StepOutcome& MotionOracle::remember(std::string key, StepOutcome outcome) {
-  return cache_.emplace(std::move(key), std::move(outcome)).first->second;
-}
+namespace {
 
-const StepOutcome& MotionOracle::crawl(const Site& base, const Site& from, const Site& to, const Joints& start) {
+std::string crawl_key(const Site& base, const Site& from, const Site& to, const Joints& start) {
   std::string key = "crawl|";
   put_site(key, base);
   put_site(key, from);
   put_site(key, to);
   put_joints(key, start);
-  if (auto it = cache_.find(key); it != cache_.end()) {
-    ++stats_.cache_hits;
-    return it->second;
-  }
-  StepOutcome o;
-  try {
-    o = evaluate_crawl(base, from, to, start, edge_seed(seed_, key));
-  } catch (const std::exception& e) {
-    o = fail(PathFailure::motion, std::string("internal error: ") + e.what(), MotionFailure::internal);
-  } catch (...) {
-    o = fail(PathFailure::motion, "internal error", MotionFailure::internal);
-  }
-  return remember(std::move(key), std::move(o));
+  return key;
 }
 
-const StepOutcome& MotionOracle::carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
-                                       const Joints& start) {
-  std::string key = "carry|";
-  put_site(key, base);
-  put_site(key, grip);
-  key += to_string(at) + "|" + std::to_string(orientation.index()) + "|";
-  put_joints(key, start);
-  if (auto it = cache_.find(key); it != cache_.end()) {
-    ++stats_.cache_hits;
-    return it->second;
-  }
-  StepOutcome o;
-  try {
-    const CellIndex x = body_.find(grip.cell);
-    if (x == kNoCell)
-      o = fail(PathFailure::invalid_request, "a site of the carry is on a cell that is not in the body");
-    else
-      o = evaluate_carry(base, grip, {x}, at, orientation, start, edge_seed(seed_, key));
-  } catch (const std::exception& e) {
-    o = fail(PathFailure::motion, std::string("internal error: ") + e.what(), MotionFailure::internal);
-  } catch (...) {
-    o = fail(PathFailure::motion, "internal error", MotionFailure::internal);
-  }
-  return remember(std::move(key), std::move(o));
-}
-
-const StepOutcome& MotionOracle::carry_group(const Site& base, const Site& grip, const std::vector<std::string>& cells,
-                                             Vec3i at, const Rotation& orientation, const Joints& start) {
-  if (cells.size() == 1 && cells[0] == grip.cell) return carry(base, grip, at, orientation, start);
-  std::string key = "group|";
+// One key for carries and group carries: `cells` empty for a carry of the grip's cell.
+std::string carry_key(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,
+                      const Rotation& orientation, const Joints& start) {
+  std::string key = cells.empty() ? "carry|" : "group|";
   put_site(key, base);
   put_site(key, grip);
   for (const std::string& c : cells) {
     key += c;
     key += '\x1e';
   }
-  key += "|" + to_string(at) + "|" + std::to_string(orientation.index()) + "|";
+  if (!cells.empty()) key += "|";
+  key += to_string(at) + "|" + std::to_string(orientation.index()) + "|";
   put_joints(key, start);
+  return key;
+}
+
+template <class F>
+StepOutcome guarded(F&& f) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    return fail(PathFailure::motion, std::string("internal error: ") + e.what(), MotionFailure::internal);
+  } catch (...) {
+    return fail(PathFailure::motion, "internal error", MotionFailure::internal);
+  }
+}
+
+}  // namespace
+
+const StepOutcome& MotionOracle::remember(std::string key, StepOutcome outcome) {
+  return cache_.emplace(std::move(key), std::move(outcome)).first->second;
+}
+
+const StepOutcome& MotionOracle::crawl(const Site& base, const Site& from, const Site& to, const Joints& start) {
+  std::string key = crawl_key(base, from, to, start);
   if (auto it = cache_.find(key); it != cache_.end()) {
     ++stats_.cache_hits;
     return it->second;
   }
-  StepOutcome o;
-  try {
-    std::vector<CellIndex> group;
-    std::vector<bool> seen(body_.size(), false);
-    bool ok = !cells.empty();
-    std::string bad;
-    for (const std::string& c : cells) {
-      const CellIndex i = body_.find(c);
-      if (i == kNoCell || seen[i]) {
-        ok = false;
-        bad = c;
-        break;
-      }
-      seen[i] = true;
-      group.push_back(i);
-    }
-    if (!ok)
-      o = fail(PathFailure::invalid_request,
-               cells.empty() ? std::string("the group is empty")
-                             : "the group names '" + bad + "', which is not in the body or is named twice");
-    else
-      o = evaluate_carry(base, grip, group, at, orientation, start, edge_seed(seed_, key));
-  } catch (const std::exception& e) {
-    o = fail(PathFailure::motion, std::string("internal error: ") + e.what(), MotionFailure::internal);
-  } catch (...) {
-    o = fail(PathFailure::motion, "internal error", MotionFailure::internal);
+  const std::uint64_t seed = edge_seed(seed_, key);
+  return remember(std::move(key), guarded([&] { return evaluate_crawl(base, from, to, start, seed); }));
+}
+
+const StepOutcome& MotionOracle::carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
+                                       const Joints& start) {
+  std::string key = carry_key(base, grip, {}, at, orientation, start);
+  if (auto it = cache_.find(key); it != cache_.end()) {
+    ++stats_.cache_hits;
+    return it->second;
   }
-  return remember(std::move(key), std::move(o));
+  const std::uint64_t seed = edge_seed(seed_, key);
+  return remember(std::move(key), guarded([&] { return carry_of(base, grip, {}, at, orientation, start, seed); }));
+}
+
+const StepOutcome& MotionOracle::carry_group(const Site& base, const Site& grip, const std::vector<std::string>& cells,
+                                             Vec3i at, const Rotation& orientation, const Joints& start) {
+  if (cells.size() == 1 && cells[0] == grip.cell) return carry(base, grip, at, orientation, start);
+  if (cells.empty()) return remember("group|", fail(PathFailure::invalid_request, "the group is empty"));
+  std::string key = carry_key(base, grip, cells, at, orientation, start);
+  if (auto it = cache_.find(key); it != cache_.end()) {
+    ++stats_.cache_hits;
+    return it->second;
+  }
+  const std::uint64_t seed = edge_seed(seed_, key);
+  return remember(std::move(key),
+                  guarded([&] { return carry_of(base, grip, cells, at, orientation, start, seed); }));
+}
+
+// `cells` empty: the grip's own cell alone (a carry).
+StepOutcome MotionOracle::carry_of(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,
+                                   const Rotation& orientation, const Joints& start, std::uint64_t seed) {
+  std::vector<CellIndex> group;
+  if (cells.empty()) {
+    const CellIndex x = body_.find(grip.cell);
+    if (x == kNoCell) return fail(PathFailure::invalid_request, "a site of the carry is on a cell that is not in the body");
+    group.push_back(x);
+    return evaluate_carry(base, grip, group, at, orientation, start, seed);
+  }
+  std::vector<bool> seen(body_.size(), false);
+  for (const std::string& c : cells) {
+    const CellIndex i = body_.find(c);
+    if (i == kNoCell || seen[i])
+      return fail(PathFailure::invalid_request,
+                  "the group names '" + c + "', which is not in the body or is named twice");
+    seen[i] = true;
+    group.push_back(i);
+  }
+  return evaluate_carry(base, grip, group, at, orientation, start, seed);
+}
+
+StepOutcome MotionOracle::reevaluate(const Step& step, const Joints& start, CandidatePick pick) {
+  const CandidatePick kept = options_.pick;
+  options_.pick = pick;
+  struct Reset {
+    JointPlanOptions& o;
+    CandidatePick p;
+    ~Reset() { o.pick = p; }
+  } reset{options_, kept};
+  if (step.op == StepOp::crawl) {
+    const std::string key = crawl_key(step.base, step.from, step.to, start);
+    return guarded([&] { return evaluate_crawl(step.base, step.from, step.to, start, edge_seed(seed_, key)); });
+  }
+  if (step.moved.empty()) return fail(PathFailure::invalid_request, "the carry moves no cell");
+  std::vector<std::string> cells;
+  if (step.op == StepOp::carry_group || step.moved.size() != 1 || step.moved[0].cell != step.from.cell)
+    for (const MovedCell& m : step.moved) cells.push_back(m.cell);
+  const Vec3i at = step.moved[0].at;
+  const Rotation& orientation = step.moved[0].orientation;
+  const std::string key = carry_key(step.base, step.from, cells, at, orientation, start);
+  return guarded([&] { return carry_of(step.base, step.from, cells, at, orientation, start, edge_seed(seed_, key)); });
 }
 
 StepOutcome MotionOracle::evaluate_crawl(const Site& base, const Site& from, const Site& to, const Joints& start,
@@ -304,7 +335,7 @@ StepOutcome MotionOracle::evaluate_crawl(const Site& base, const Site& from, con
   if (!arm_.within_limits(start) || !docks_at(B * forward_end(arm_, start), fat, from.face))
     return fail(PathFailure::invalid_request, "the start posture is not docked at " + quoted(from));
   const RelativeSite rel = relative_site(bat, base.face, tat, to.face);
-  if (!reach_.reachable(rel)) {
+  if (!reach_->reachable(rel)) {
     ++stats_.reach_rejections;
     return fail(PathFailure::not_reachable, quoted(to) + " is out of the arm's reach from " + quoted(base));
   }
@@ -333,7 +364,7 @@ StepOutcome MotionOracle::evaluate_crawl(const Site& base, const Site& from, con
   st.base = base;
   st.from = from;
   st.to = to;
-  st.clearance = m.motion->clearance;
+  if (!std::isnan(m.motion->clearance)) st.clearance = m.motion->clearance;  // NaN: first_free, unmeasured
   st.joints = std::move(m.motion->motion.candidates[m.motion->motion.chosen].rows);
   o.step = std::move(st);
   return o;
@@ -415,7 +446,7 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
   const auto goal = carry_goal(end_start, held_pose, held_at, held_orientation);
   if (!goal || goal->to_cell != held_at || goal->to_face != landing_face)
     return fail(PathFailure::invalid_request, "the carry's landing pose is not on the lattice");
-  if (!reach_.reachable(bat, base.face, held_at, landing_face, true)) {
+  if (!reach_->reachable(bat, base.face, held_at, landing_face, true)) {
     ++stats_.reach_rejections;
     return fail(PathFailure::not_reachable,
                 "landing " + what + " at " + to_string(at) + " is out of the arm's reach from " + quoted(base));
@@ -465,7 +496,7 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
   st.from = grip;
   st.to = Site{held.id, landing_face};
   st.moved = std::move(moved);
-  st.clearance = m.motion->clearance;
+  if (!std::isnan(m.motion->clearance)) st.clearance = m.motion->clearance;  // NaN: first_free, unmeasured
   st.joints = std::move(m.motion->motion.candidates[m.motion->motion.chosen].rows);
   o.step = std::move(st);
   return o;

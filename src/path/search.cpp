@@ -636,7 +636,8 @@ class Transport {
       if (stop_) return std::nullopt;
       if (!l1) continue;
       const MovedCell& m = l1->steps.back().moved.front();
-      MotionOracle next(with_cell_at(body, x, m.at, m.orientation), o.arm(), o.joint_options(), o.seed());
+      MotionOracle next(with_cell_at(body, x, m.at, m.orientation), o.arm(), o.joint_options(), o.seed(),
+                        o.shared_reach());
       auto rest = run(next, l1->end, k);
       if (rest) {
         Route r;
@@ -866,7 +867,7 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
       }
       parked.add(std::move(c));
     }
-    MotionOracle next(std::move(parked), oracle.arm(), oracle.joint_options(), oracle.seed());
+    MotionOracle next(std::move(parked), oracle.arm(), oracle.joint_options(), oracle.seed(), oracle.shared_reach());
     sub.max_evaluations = options.max_evaluations - total.evaluations;
     const Route leg2 = carry_with_parks(next, leg1.end, cell, at, orientation, sub, parks - 1);
     add_counts(total, leg2);

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <exception>
+#include <memory>
 #include <new>
 #include <utility>
 
@@ -114,10 +115,16 @@ class Planner {
       return stopped || timed_out;
     };
 
+    // Searches only ask whether an edge has a motion (first_free: no clearance measured);
+    // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
+    JointPlanOptions search_joint = opt_.joint;
+    search_joint.pick = CandidatePick::first_free;
+    const auto reach = std::make_shared<const ReachTable>(opt_.arm);
     for (std::size_t i = 0; i < tp.tasks.size(); ++i) {
       const Task& task = tp.tasks[i];
       if (ro.stop()) break;
-      MotionOracle oracle(configuration_of(p_, state), opt_.arm, opt_.joint, mix(opt_.seed ^ mix(i)));
+      const std::uint64_t task_seed = mix(opt_.seed ^ mix(i));
+      MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach);
       Route route;
       const TaskMove& held = task.moves[0];
       if (task.group()) {
@@ -139,14 +146,18 @@ class Planner {
         r.tasks_done = i;
         return r;
       }
+      if (opt_.joint.pick != CandidatePick::first_free) {
+        if (auto why = refine_steps(route.steps, state, task_seed, reach)) {
+          r.status = PlanStatus::internal;
+          r.message = task_text(p_, task, i) + ": " + *why;
+          r.tasks_done = i;
+          return r;
+        }
+      }
       // The body as the steps leave it: a carry may land a cell in an orientation only
       // equivalent to the task's (its type's symmetry), and parks move cells on the way.
       for (Step& st : route.steps) {
-        for (const MovedCell& m : st.moved) {
-          const CellIndex c = p_.initial.find(m.cell);
-          state.at[c] = m.at;
-          state.orientation[c] = m.orientation;
-        }
+        apply_moves(st, state);
         out.steps.push_back(std::move(st));
       }
       docked = route.end;
@@ -179,6 +190,38 @@ class Planner {
   const Problem& p_;
   const PlanOptions& opt_;
   std::optional<Clock::time_point> deadline_;
+
+  void apply_moves(const Step& st, BodyState& state) const {
+    for (const MovedCell& m : st.moved) {
+      const CellIndex c = p_.initial.find(m.cell);
+      state.at[c] = m.at;
+      state.orientation[c] = m.orientation;
+    }
+  }
+
+  // Each step of a route found with first_free evaluations, evaluated again with the
+  // caller's pick in the body as it stands at that step (an oracle per body state, with the
+  // task's seed, so each edge has the same seed and candidates as in the search). The end
+  // posture does not depend on the candidate, so the route stays continuous; a refinement
+  // that fails or ends elsewhere is an internal error, never a silent change.
+  std::optional<std::string> refine_steps(std::vector<Step>& steps, BodyState state, std::uint64_t seed,
+                                          const std::shared_ptr<const ReachTable>& reach) const {
+    std::unique_ptr<MotionOracle> oracle;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      Step& st = steps[k];
+      if (!oracle) oracle = std::make_unique<MotionOracle>(configuration_of(p_, state), opt_.arm, opt_.joint, seed, reach);
+      StepOutcome again = oracle->reevaluate(st, st.joints.q.front(), opt_.joint.pick);
+      if (!again || again.step->joints.q.back() != st.joints.q.back())
+        return "step " + std::to_string(k + 1) + " of its route did not replan with the clearance pick" +
+               (again ? std::string(" (it ends in another posture)") : ": " + again.reason);
+      if (!st.moved.empty()) {
+        apply_moves(st, state);
+        oracle.reset();
+      }
+      st = std::move(*again.step);
+    }
+    return std::nullopt;
+  }
 
   std::optional<std::string> check_problem() const {
     if (auto d = p_.initial.validate(true)) return "initial configuration: " + d->message;
