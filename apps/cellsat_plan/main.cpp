@@ -2,6 +2,7 @@
 //   plan PROBLEM -o PLAN  plan a problem, verify the plan, write it (atomically)
 //   check FILE            validate a catalog, configuration or problem and summarise it
 //   verify PROBLEM PLAN   replay a plan and check every invariant of DESIGN §5
+//   batch DIR_OR_MANIFEST -o SUMMARY.csv  plan many problems in parallel (batch.cpp, docs/batch.md)
 // Exit status: 0 ok, 1 no plan or invalid plan, 2 bad input, 3 internal error (a bug).
 #include <CLI/CLI.hpp>
 
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "batch.hpp"
 #include "cellsat/io.hpp"
 #include "cellsat/planner.hpp"
 #include "cellsat/verify.hpp"
@@ -211,6 +213,8 @@ int main(int argc, char** argv) {
   CLI::App* verify_cmd = app.add_subcommand("verify", "Replay a plan and check every invariant (exit 1 if invalid)");
   verify_cmd->add_option("PROBLEM", problem_path, "The problem file")->required();
   verify_cmd->add_option("PLAN", plan_path, "The plan file (JSON)")->required();
+  cellsat_plan::BatchArgs batch_args;
+  CLI::App* batch_cmd = cellsat_plan::add_batch_command(app, batch_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -221,6 +225,7 @@ int main(int argc, char** argv) {
     if (*plan_cmd) return plan_command(plan_args);
     if (*check_cmd) return check(file);
     if (*verify_cmd) return verify_command(problem_path, plan_path);
+    if (*batch_cmd) return cellsat_plan::batch_command(batch_args);
   } catch (const std::exception& e) {
     // The library does not throw; this is the last guard against a crash.
     std::cerr << "cellsat_plan: internal error (please report): " << e.what() << "\n";
