@@ -59,3 +59,8 @@ if(CELLSAT_INSTALL)
       LABELS package TIMEOUT 900 PROCESSORS 2)
   endif()
 endif()
+
+# test_batch reads the batch summary's JSON.
+if(TARGET test_batch)
+  target_link_libraries(test_batch PRIVATE nlohmann_json::nlohmann_json)
+endif()
