@@ -257,7 +257,7 @@ Row plan_one(const Entry& e, const RunOptions& o) {
         row.status = std::string(to_string(r.status));
         row.message = r.message;
         row.internal = r.status == PlanStatus::internal;
-        row.lower_bound = lower_bound_carries(*problem).carries;
+        if (r.status != PlanStatus::invalid_problem) row.lower_bound = lower_bound_carries(*problem).carries;
       } else {
         row.lower_bound = r.plan->stats.lower_bound_carries;
         // Only a plan the verifier accepts counts (and is written), as with `plan`.
