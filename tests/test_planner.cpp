@@ -157,6 +157,50 @@ TEST(Planner, DirectPlannerPlansWithFewerMotions) {
   EXPECT_GE(direct.plan->stats.carries, direct.plan->stats.lower_bound_carries);
 }
 
+// The progress callback hears of every task once, in order, with the plan's task count and
+// what its route took; the plan is the same with and without it.
+TEST(Planner, ProgressReportsEveryTaskInOrder) {
+  const Problem p = small_problem(false);
+  std::vector<TaskProgress> heard;
+  PlanOptions o;
+  o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
+  const PlanResult r = plan(p, o);
+  ASSERT_TRUE(r) << r.message;
+  ASSERT_EQ(heard.size(), r.tasks_total);
+  std::size_t steps = 0, evaluations = 0;
+  for (std::size_t i = 0; i < heard.size(); ++i) {
+    EXPECT_EQ(heard[i].index, i);
+    EXPECT_EQ(heard[i].total, r.tasks_total);
+    EXPECT_TRUE(heard[i].ok);
+    EXPECT_NE(heard[i].task.find("task " + std::to_string(i + 1) + " ("), std::string::npos) << heard[i].task;
+    EXPECT_GE(heard[i].ms, 0.0);
+    steps += heard[i].steps;
+    evaluations += heard[i].evaluations;
+  }
+  EXPECT_EQ(steps, r.plan->steps.size());
+  EXPECT_EQ(evaluations, r.evaluations);
+  const PlanResult quiet = plan(p, {});
+  ASSERT_TRUE(quiet);
+  Plan a = *r.plan, b = *quiet.plan;
+  a.stats.time_ms = b.stats.time_ms = {};
+  EXPECT_EQ(io::plan_to_json(a), io::plan_to_json(b));
+}
+
+// A task that fails is reported too, with its reason, before the result says so.
+TEST(Planner, ProgressReportsTheTaskThatFails) {
+  Problem p = small_problem();
+  PlanOptions o;
+  o.route.max_evaluations = 0;  // no motion may be evaluated: the first task that needs one fails
+  std::vector<TaskProgress> heard;
+  o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
+  const PlanResult r = plan(p, o);
+  ASSERT_FALSE(r);
+  ASSERT_FALSE(heard.empty());
+  EXPECT_FALSE(heard.back().ok);
+  EXPECT_FALSE(heard.back().reason.empty());
+  EXPECT_EQ(heard.back().index, r.tasks_done);
+}
+
 // End to end on the 16-cell example: task, path and joint planning with collision checks,
 // and the plan the verifier accepts. (Minutes in Release; skipped under the sanitizers.)
 TEST(PlannerExamples, Sat16PlansAndVerifies) {
@@ -175,6 +219,29 @@ TEST(PlannerExamples, Sat16PlansAndVerifies) {
             << " group carries, " << s.crawls << " crawls; " << s.cells_moved << " cells moved; duration "
             << s.duration_s << " s; min clearance " << s.min_clearance << "; " << r.evaluations
             << " motion evaluations; planning " << s.time_ms.total << " ms (task " << s.time_ms.task << ")\n";
+}
+
+// The direct planner never gives up where the paper's succeeds: on the 16-cell example its
+// third task has no route (a thruster beside the body), the paper's planner goes on from
+// there, and the plan verifies. (Release suite only, like the paper's sat16 run.)
+TEST(PlannerExamples, Sat16DirectFallsBackAndVerifies) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
+#endif
+  const auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat16/problem.yaml");
+  ASSERT_TRUE(p) << p.error.to_string();
+  PlanOptions o;
+  o.planner = "direct";
+  const PlanResult r = plan(*p, o);
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  EXPECT_EQ(r.plan->planner, "direct");
+  const VerifyReport v = verify(*p, *r.plan);
+  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  const PlanStats& s = r.plan->stats;
+  std::cout << "[ sat16    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
+            << " crawls; planning " << s.time_ms.total << " ms; fallback: " << (r.fallback.empty() ? "none" : r.fallback)
+            << "\n";
 }
 
 }  // namespace

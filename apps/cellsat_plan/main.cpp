@@ -138,6 +138,7 @@ struct PlanArgs {
   std::uint64_t seed = 1;
   double time_limit = 0.0;
   bool no_verify = false;
+  bool progress = false;
 };
 
 std::string fixed(double v, int digits) {
@@ -155,6 +156,13 @@ int plan_command(const PlanArgs& a) {
   o.planner = a.planner;
   o.seed = a.seed;
   o.time_limit_s = a.time_limit;
+  if (a.progress)
+    o.progress = [](const TaskProgress& t) {
+      std::cerr << "[" << t.index + 1 << "/" << t.total << "] " << t.task << ": "
+                << (t.ok ? std::to_string(t.steps) + " motions" + (t.parks ? ", " + std::to_string(t.parks) + " parks" : "")
+                         : "no route: " + t.reason)
+                << ", " << t.evaluations << " evaluations, " << fixed(t.ms, 0) << " ms\n";
+    };
   const PlanResult r = plan(*problem, o);
   if (r.status == PlanStatus::unknown_planner || r.status == PlanStatus::invalid_problem) {
     std::cerr << a.problem << ": " << r.message << "\n";
@@ -189,6 +197,7 @@ int plan_command(const PlanArgs& a) {
             << "  duration " << fixed(s.duration_s, 1) << " s, min clearance " << fixed(s.min_clearance, 3)
             << ", planning " << fixed(s.time_ms.total, 0) << " ms (task " << fixed(s.time_ms.task, 0) << ", path "
             << fixed(s.time_ms.path, 0) << ")\n";
+  if (!r.fallback.empty()) std::cout << "  fallback: " << r.fallback << "\n";
   return kOk;
 }
 
@@ -210,6 +219,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   plan_cmd->add_flag("--no-verify", plan_args.no_verify, "Write the plan without verifying it first");
+  plan_cmd->add_flag("--progress", plan_args.progress, "Report each task on stderr as it is planned");
   CLI::App* verify_cmd = app.add_subcommand("verify", "Replay a plan and check every invariant (exit 1 if invalid)");
   verify_cmd->add_option("PROBLEM", problem_path, "The problem file")->required();
   verify_cmd->add_option("PLAN", plan_path, "The plan file (JSON)")->required();

@@ -142,6 +142,11 @@ struct JointPlanOptions {
   double lift_spacing = 0.2;
   CandidateScorer scorer;      // empty: pick the shortest transfer in joint space
   CandidatePick pick = CandidatePick::freest;  // plan_checked_step_motion only
+  // Asked of each docking solution, nearest first, once its dock line is reachable: the
+  // dock phase's rows as flown (from the approach pose in to the docked posture); a contact
+  // (its description) passes that solution over for the next. Empty: none is refused.
+  // plan_checked_step_motion sets it to sweep the rows against its scene.
+  std::function<std::optional<std::string>(const JointTrajectory& dock_rows)> dock_contact;
 };
 
 // One candidate trajectory for the whole step.

@@ -36,6 +36,20 @@ enum class PlanStatus : std::uint8_t {
 };
 std::string_view to_string(PlanStatus s);
 
+// What the planner reports after each task it turned into arm steps (PlanOptions::progress):
+// for a user watching a long run, or a study that wants to know where the effort goes.
+struct TaskProgress {
+  std::size_t index = 0;        // 0-based task index
+  std::size_t total = 0;        // tasks in the task plan
+  std::string task;             // "task 3 (melt, 'cmp01' from [0, 1, 0] to [5, 4, 0])"
+  bool ok = false;              // the task got a route
+  std::size_t steps = 0;        // its motions
+  std::size_t parks = 0;        // its intermediate parks
+  std::size_t evaluations = 0;  // motion evaluations its search paid for
+  double ms = 0.0;              // its wall-clock time (search and refinement)
+  std::string reason;           // when not ok: why
+};
+
 struct PlanOptions {
   // planner_names(): "paper" (the paper's classify, melt, sort, grow) or "direct" (moves
   // only the cells that must move; docs/planners.md).
@@ -44,6 +58,9 @@ struct PlanOptions {
   double time_limit_s = 0.0;      // wall-clock budget; 0: none
   // Asked before every motion evaluation (and between tasks): true stops planning.
   std::function<bool()> stop;
+  // Called after each task (also the one that fails), on the planning thread; it must not
+  // throw. Empty: no reports.
+  std::function<void(const TaskProgress&)> progress;
   ArmModel arm;                   // the assembling cell (data/arm/default.yaml: the defaults)
   JointPlanOptions joint;         // candidates per motion, lifts, row density
   // Per-task search budgets (its `stop` is replaced by ours). The planner's defaults allow
@@ -65,6 +82,9 @@ struct PlanResult {
   std::size_t tasks_total = 0;    // tasks of the task plan (0 when there is none)
   std::size_t tasks_done = 0;     // tasks turned into arm steps before the result
   std::size_t evaluations = 0;    // motion evaluations paid for (cache hits excluded)
+  // Empty, or how the planner fell back: the direct planner's tasks that had no route were
+  // planned by the paper's planner (from where the direct plan stood, or from the start).
+  std::string fallback;
   explicit operator bool() const { return status == PlanStatus::ok; }
 };
 

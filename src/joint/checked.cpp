@@ -31,12 +31,6 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
     if (!scene.world) return checked_fail(MotionFailure::invalid_request, "the motion scene has no collision world");
     if (!scene.load_ids.empty() && scene.load_ids.size() != req.payload_world.size())
       return checked_fail(MotionFailure::invalid_request, "the scene names a different number of carried cells");
-    JointPlanOptions opt = options;
-    opt.scorer = {};  // scored below, once per candidate, keeping the sweep's contact
-    MotionResult planned = plan_step_motion(arm, req, opt, seed);
-    if (!planned) return checked_fail(planned.failure, std::move(planned.reason));
-    JointMotion& jm = *planned.motion;
-
     ArmMotion m;
     m.arm = &arm;
     m.base_frame = site_frame(req.base_cell, req.base_face);
@@ -51,6 +45,44 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
         c.in_end = in_end[i];
         if (i < scene.load_meshes.size()) c.mesh = scene.load_meshes[i];
         m.load.push_back(std::move(c));
+      }
+    }
+    // A sweep of some rows alone, with explicit phases (the filters of the docking cells).
+    const auto sweep_rows = [&](const JointTrajectory& rows, MotionPhases phases) {
+      ArmMotion pm = m;
+      pm.rows = &rows;
+      pm.phases = phases;
+      return check_sweep(*scene.world, pm);
+    };
+
+    JointPlanOptions opt = options;
+    opt.scorer = {};  // scored below, once per candidate, keeping the sweep's contact
+    // Every candidate ends with the target's dock phase: a docking solution whose dock phase
+    // meets the body (a middle link through a neighbour, or the carried cell) is passed over
+    // for the next one, so the step docks in a posture that can be reached at all.
+    opt.dock_contact = [&](const JointTrajectory& dock_rows) -> std::optional<std::string> {
+      const SweepResult s = sweep_rows(dock_rows, MotionPhases{0, 0});
+      if (s.contact) return s.contact->what;
+      return std::nullopt;
+    };
+    MotionResult planned = plan_step_motion(arm, req, opt, seed);
+    if (!planned) return checked_fail(planned.failure, std::move(planned.reason));
+    JointMotion& jm = *planned.motion;
+
+    // The separate phase is the same rows in every candidate (only transfers differ): when
+    // it meets the body, every candidate does, and one sweep of it says so at once.
+    JointTrajectory piece;
+    {
+      const MotionCandidate& c0 = jm.candidates.front();
+      const std::size_t last = c0.transfer_first;  // the straight rows, not the detected phase
+      if (last >= 1 && last < c0.rows.q.size()) {
+        piece.t.assign(c0.rows.t.begin(), c0.rows.t.begin() + static_cast<std::ptrdiff_t>(last + 1));
+        piece.q.assign(c0.rows.q.begin(), c0.rows.q.begin() + static_cast<std::ptrdiff_t>(last + 1));
+        const SweepResult s = sweep_rows(piece, MotionPhases{last, last + 1});
+        if (s.contact)
+          return checked_fail(MotionFailure::collision,
+                              "every one of the " + std::to_string(jm.candidates.size()) +
+                                  " candidate motions collides in the separate phase they share: " + s.contact->what);
       }
     }
 
@@ -73,7 +105,6 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
     std::vector<std::string> contacts(n_cand);
     std::size_t best = n_cand;
     double best_score = -std::numeric_limits<double>::infinity();
-    JointTrajectory piece;
     // The least distance over rows [first, last] of candidate c, alone.
     const auto piece_min = [&](const MotionCandidate& c, std::size_t first, std::size_t last) {
       piece.t.assign(c.rows.t.begin() + static_cast<std::ptrdiff_t>(first),

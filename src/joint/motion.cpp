@@ -374,8 +374,20 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
   StraightOutcome dock;
   const DockChoice* target = nullptr;
   MotionResult first_failure;
+  std::string dock_contact;  // the nearest solution's contact, when the options check dock phases
   for (const DockChoice& ch : choices) {
     StraightOutcome d = straight_phase(arm, dock_pose(req.to, ch.key), n_to, ch.q, pc, opt);
+    if (d.error == LineError::none && opt.dock_contact) {
+      JointTrajectory flown;
+      for (std::size_t i = d.phase.tau.size(); i-- > 0;) {
+        flown.t.push_back(d.phase.duration * (1.0 - d.phase.tau[i]));
+        flown.q.push_back(d.phase.q[i]);
+      }
+      if (auto contact = opt.dock_contact(flown)) {
+        if (dock_contact.empty()) dock_contact = *contact;
+        continue;
+      }
+    }
     if (d.error == LineError::none) {
       dock = std::move(d);
       target = &ch;
@@ -391,6 +403,11 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
                          why_discontinuous(arm, d.last) + ")");
   }
   if (!target) {
+    if (!dock_contact.empty())
+      return fail(MotionFailure::collision, "the dock phase meets the body for every one of the " +
+                                                std::to_string(choices.size()) +
+                                                " docking solutions at to " + site_text(req.to) +
+                                                " whose dock line is reachable; the nearest: " + dock_contact);
     first_failure.reason += " (for the nearest of " + std::to_string(choices.size()) +
                             " target solutions; every one fails)";
     return first_failure;

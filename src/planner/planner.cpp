@@ -95,74 +95,60 @@ class Planner {
     PlanResult r;
     r.tasks_total = tp.tasks.size();
 
-    BodyState state = initial_state(p_);
-    DockedState docked;
-    docked.sites = *p_.initial.arm;
+    Progress at;
+    at.state = initial_state(p_);
+    at.docked.sites = *p_.initial.arm;
     {
       MotionOracle oracle(p_.initial, opt_.arm, opt_.joint, opt_.seed);
-      const auto q = oracle.docked_posture(docked.sites[0], docked.sites[1]);
+      const auto q = oracle.docked_posture(at.docked.sites[0], at.docked.sites[1]);
       if (!q)
         return failed(PlanStatus::invalid_problem, "no joint angles within the limits dock the arm at its initial sites " +
-                                                       to_string(docked.sites[0]) + " and " + to_string(docked.sites[1]));
-      docked.q = *q;
+                                                       to_string(at.docked.sites[0]) + " and " + to_string(at.docked.sites[1]));
+      at.docked.q = *q;
     }
+    const Progress initial = at;
 
-    RouteOptions ro = opt_.route;
-    bool timed_out = false, stopped = false;
-    ro.stop = [&] {
-      if (opt_.stop && opt_.stop()) stopped = true;
-      if (deadline_ && Clock::now() >= *deadline_) timed_out = true;
-      return stopped || timed_out;
+    ro_ = opt_.route;
+    ro_.stop = [&] {
+      if (opt_.stop && opt_.stop()) stopped_ = true;
+      if (deadline_ && Clock::now() >= *deadline_) timed_out_ = true;
+      return stopped_ || timed_out_;
     };
+    reach_ = std::make_shared<const ReachTable>(opt_.arm);
 
-    // Searches only ask whether an edge has a motion (first_free: no clearance measured);
-    // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
-    JointPlanOptions search_joint = opt_.joint;
-    search_joint.pick = CandidatePick::first_free;
-    const auto reach = std::make_shared<const ReachTable>(opt_.arm);
-    for (std::size_t i = 0; i < tp.tasks.size(); ++i) {
-      const Task& task = tp.tasks[i];
-      if (ro.stop()) break;
-      const std::uint64_t task_seed = mix(opt_.seed ^ mix(i));
-      MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach);
-      Route route;
-      const TaskMove& held = task.moves[0];
-      if (task.group()) {
-        std::vector<std::string> ids;
-        for (const TaskMove& m : task.moves) ids.push_back(p_.initial.cell(m.cell).id);
-        // The group's rigid turn is the task's; its reference cell may sit in an orientation
-        // only equivalent to the one the task planner assumed, so the landing orientation
-        // asked for is that turn applied to where the reference really is.
-        const Rotation turn = held.orientation * held.from_orientation.inverse();
-        route = plan_group_carry(oracle, docked, ids, held.to, turn * state.orientation[held.cell], ro);
-      } else {
-        route = plan_carry(oracle, docked, p_.initial.cell(held.cell).id, held.to, held.orientation, ro);
+    std::optional<PlanResult> failure = route_tasks(tp, at, out, r);
+    // The direct planner never gives up where the paper's succeeds: when one of its tasks has
+    // no route, the paper's planner goes on from the body as it stands (the cells already in
+    // place mostly stay), and if that fails too, it plans the whole problem from the start.
+    if (failure && failure->status == PlanStatus::no_route && opt_.planner == "direct" && !stopped_ && !timed_out_) {
+      const std::string first_failure = failure->message;
+      Problem here;
+      here.name = p_.name;
+      here.initial = configuration_of(p_, at.state);
+      here.initial.arm = at.docked.sites;
+      here.expected = p_.expected;
+      here.placement = p_.placement;
+      if (TaskResult rest = plan_tasks_paper(here); rest) {
+        r.tasks_total = r.tasks_done + rest.plan->tasks.size();
+        out.placement = rest.plan->placement;
+        failure = route_tasks(*rest.plan, at, out, r);
       }
-      r.evaluations += route.evaluations;
-      if (!route) {
-        if (stopped || timed_out) break;
-        r.status = PlanStatus::no_route;
-        r.message = task_text(p_, task, i) + ": " + route.reason;
-        r.tasks_done = i;
-        return r;
-      }
-      if (opt_.joint.pick != CandidatePick::first_free) {
-        if (auto why = refine_steps(route.steps, state, task_seed, reach)) {
-          r.status = PlanStatus::internal;
-          r.message = task_text(p_, task, i) + ": " + *why;
-          r.tasks_done = i;
-          return r;
+      if (failure && failure->status == PlanStatus::no_route && !stopped_ && !timed_out_) {
+        if (TaskResult all = plan_tasks_paper(p_); all) {
+          at = initial;
+          out.steps.clear();
+          out.placement = all.plan->placement;
+          r.tasks_done = 0;
+          r.tasks_total = all.plan->tasks.size();
+          r.fallback = "the direct plan's " + first_failure + "; the paper's planner planned the whole problem";
+          failure = route_tasks(*all.plan, at, out, r);
         }
+      } else if (!failure) {
+        r.fallback = "the direct plan's " + first_failure + "; the paper's planner went on from there";
       }
-      // The body as the steps leave it: a carry may land a cell in an orientation only
-      // equivalent to the task's (its type's symmetry), and parks move cells on the way.
-      for (Step& st : route.steps) {
-        apply_moves(st, state);
-        out.steps.push_back(std::move(st));
-      }
-      docked = route.end;
-      r.tasks_done = i + 1;
     }
+    if (failure) return *failure;
+    const bool stopped = stopped_, timed_out = timed_out_;
     if (stopped || timed_out) {
       r.status = stopped ? PlanStatus::stopped : PlanStatus::time_limit;
       r.message = (stopped ? std::string("stopped") : "the time limit of " + std::to_string(opt_.time_limit_s) +
@@ -190,6 +176,89 @@ class Planner {
   const Problem& p_;
   const PlanOptions& opt_;
   std::optional<Clock::time_point> deadline_;
+  RouteOptions ro_;
+  bool stopped_ = false, timed_out_ = false;
+  std::shared_ptr<const ReachTable> reach_;
+
+  // Where planning stands: the body and the docked arm after the steps so far.
+  struct Progress {
+    BodyState state;
+    DockedState docked;
+  };
+
+  // Routes the tasks of `tp` from `at`, appending their steps to `out` and counting them in
+  // `r` (tasks_done, evaluations). A failure (no route, internal) is returned; a stop or the
+  // deadline just ends the loop (the caller reports it).
+  std::optional<PlanResult> route_tasks(const TaskPlan& tp, Progress& at, Plan& out, PlanResult& r) {
+    // Searches only ask whether an edge has a motion (first_free: no clearance measured);
+    // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
+    JointPlanOptions search_joint = opt_.joint;
+    search_joint.pick = CandidatePick::first_free;
+    BodyState& state = at.state;
+    for (std::size_t j = 0; j < tp.tasks.size(); ++j) {
+      const Task& task = tp.tasks[j];
+      const std::size_t i = r.tasks_done;  // the task's index in the whole plan
+      if (ro_.stop()) break;
+      const Clock::time_point task_t0 = Clock::now();
+      const std::uint64_t task_seed = mix(opt_.seed ^ mix(i));
+      MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach_);
+      Route route;
+      const TaskMove& held = task.moves[0];
+      if (task.group()) {
+        std::vector<std::string> ids;
+        for (const TaskMove& m : task.moves) ids.push_back(p_.initial.cell(m.cell).id);
+        // The group's rigid turn is the task's; its reference cell may sit in an orientation
+        // only equivalent to the one the task planner assumed, so the landing orientation
+        // asked for is that turn applied to where the reference really is.
+        const Rotation turn = held.orientation * held.from_orientation.inverse();
+        route = plan_group_carry(oracle, at.docked, ids, held.to, turn * state.orientation[held.cell], ro_);
+      } else {
+        route = plan_carry(oracle, at.docked, p_.initial.cell(held.cell).id, held.to, held.orientation, ro_);
+      }
+      r.evaluations += route.evaluations;
+      const auto report = [&](bool ok, const std::string& why) {
+        if (!opt_.progress) return;
+        TaskProgress t;
+        t.index = i;
+        t.total = r.tasks_total;
+        t.task = task_text(p_, task, i);
+        t.ok = ok;
+        t.steps = route.steps.size();
+        t.parks = route.parks;
+        t.evaluations = route.evaluations;
+        t.ms = ms_since(task_t0);
+        t.reason = why;
+        opt_.progress(t);
+      };
+      if (!route) {
+        report(false, route.reason);
+        if (stopped_ || timed_out_) break;
+        PlanResult f = r;
+        f.status = PlanStatus::no_route;
+        f.message = task_text(p_, task, i) + ": " + route.reason;
+        return f;
+      }
+      if (opt_.joint.pick != CandidatePick::first_free) {
+        if (auto why = refine_steps(route.steps, state, task_seed, reach_)) {
+          report(false, *why);
+          PlanResult f = r;
+          f.status = PlanStatus::internal;
+          f.message = task_text(p_, task, i) + ": " + *why;
+          return f;
+        }
+      }
+      report(true, {});
+      // The body as the steps leave it: a carry may land a cell in an orientation only
+      // equivalent to the task's (its type's symmetry), and parks move cells on the way.
+      for (Step& st : route.steps) {
+        apply_moves(st, state);
+        out.steps.push_back(std::move(st));
+      }
+      at.docked = route.end;
+      r.tasks_done = i + 1;
+    }
+    return std::nullopt;
+  }
 
   void apply_moves(const Step& st, BodyState& state) const {
     for (const MovedCell& m : st.moved) {
