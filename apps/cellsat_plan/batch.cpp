@@ -402,44 +402,6 @@ std::string to_json(const std::vector<Row>& rows, const BatchArgs& a, const Shar
   return j.dump(2) + "\n";
 }
 
-// io::write_plan writes atomically but only plans; the library has no such writer for
-// other text, so this one does the same: a fresh temporary in the target's directory,
-// renamed over the target only when complete.
-std::optional<io::Diagnostic> write_atomically(const std::string& path, const std::string& text) {
-  auto fail = [&](int err) { return error_at(path, 0, 0, std::string("cannot write the summary: ") + std::strerror(err)); };
-  const fs::path target(path);
-  fs::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  static std::atomic<unsigned> counter{0};
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    tmp = (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                  std::to_string(counter++)))
-              .string();
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) return fail(errno);
-  }
-  if (fd < 0) return error_at(path, 0, 0, "cannot write the summary: no temporary file name is free");
-  auto abandon = [&](int err) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(tmp.c_str());
-    return fail(err);
-  };
-  for (std::size_t done = 0; done < text.size();) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return abandon(errno);
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) return abandon(errno);
-  const int closed = ::close(fd);
-  fd = -1;
-  if (closed != 0) return abandon(errno);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) return abandon(errno);
-  return std::nullopt;
-}
-
 // Before hours of planning: can the summary be written there at all?
 std::optional<io::Diagnostic> check_writable(const std::string& path) {
   const fs::path target(path);
@@ -659,12 +621,12 @@ int batch_command(const BatchArgs& a) {
   const std::vector<Row> rows = run(mine, o, jobs, progress);
 
   if (!a.json.empty())
-    if (auto d = write_atomically(a.json, to_json(rows, a, shard, listing.problems.size()))) {
+    if (auto d = io::write_text_atomically(a.json, to_json(rows, a, shard, listing.problems.size()), "summary")) {
       std::cerr << d->to_string() << "\n";
       return kBadInput;
     }
   if (!a.csv.empty())
-    if (auto d = write_atomically(a.csv, to_csv(rows))) {
+    if (auto d = io::write_text_atomically(a.csv, to_csv(rows), "summary")) {
       std::cerr << d->to_string() << "\n";
       return kBadInput;
     }

@@ -61,6 +61,9 @@ std::string plan_to_json(const Plan& plan);
 // Writes atomically: a temporary file in the same directory, renamed over `path` only when
 // complete, so a failure never leaves a partial file. Returns the error, if any.
 std::optional<Diagnostic> write_plan(const std::string& path, const Plan& plan);
+// The same for any text (summaries, exports); `what` names it in the error ("the summary").
+std::optional<Diagnostic> write_text_atomically(const std::string& path, const std::string& text,
+                                                const std::string& what);
 
 // The assembling cell's parameters (data/arm/default.yaml), validated like every input.
 Loaded<ArmModel> load_arm_model(const std::string& path);

@@ -763,17 +763,13 @@ Loaded<Plan> load_plan(const std::string& path) {
   return out;
 }
 
-std::optional<Diagnostic> write_plan(const std::string& path, const Plan& plan) {
+std::optional<Diagnostic> write_text_atomically(const std::string& path, const std::string& text,
+                                                const std::string& what) {
+  const std::string cannot = "cannot write the " + what + ": ";
   try {
-    if (auto where = non_finite(plan))
-      return file_error(path, "cannot write the plan: " + *where +
-                                  " holds a number that is not finite (JSON has no NaN or infinity)");
-    const std::string text = plan_to_json(plan);
-
     const std::filesystem::path target(path);
     const std::string name = target.filename().string();
-    if (name.empty() || name == "." || name == "..")
-      return file_error(path, "cannot write the plan: the path names no file");
+    if (name.empty() || name == "." || name == "..") return file_error(path, cannot + "the path names no file");
     std::filesystem::path dir = target.parent_path();
     if (dir.empty()) dir = ".";
 
@@ -790,15 +786,14 @@ std::optional<Diagnostic> write_plan(const std::string& path, const Plan& plan) 
                     std::to_string((stamp + static_cast<unsigned long long>(attempt) * 7919u) % 1000000u)))
                 .string();
       fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-      if (fd < 0 && errno != EEXIST)
-        return file_error(path, std::string("cannot write the plan: ") + std::strerror(errno));
+      if (fd < 0 && errno != EEXIST) return file_error(path, cannot + std::strerror(errno));
     }
-    if (fd < 0) return file_error(path, "cannot write the plan: no temporary file name is free");
+    if (fd < 0) return file_error(path, cannot + "no temporary file name is free");
 
     auto abandon = [&](int err) {
       if (fd >= 0) ::close(fd);
       ::unlink(tmp.c_str());
-      return file_error(path, std::string("cannot write the plan: ") + std::strerror(err));
+      return file_error(path, cannot + std::strerror(err));
     };
     if (!write_all(fd, text)) return abandon(errno);
     if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) return abandon(errno);
@@ -807,6 +802,17 @@ std::optional<Diagnostic> write_plan(const std::string& path, const Plan& plan) 
     if (closed != 0) return abandon(errno);
     if (std::rename(tmp.c_str(), path.c_str()) != 0) return abandon(errno);
     return std::nullopt;
+  } catch (const std::exception& e) {
+    return file_error(path, cannot + e.what());
+  }
+}
+
+std::optional<Diagnostic> write_plan(const std::string& path, const Plan& plan) {
+  try {
+    if (auto where = non_finite(plan))
+      return file_error(path, "cannot write the plan: " + *where +
+                                  " holds a number that is not finite (JSON has no NaN or infinity)");
+    return write_text_atomically(path, plan_to_json(plan), "plan");
   } catch (const std::exception& e) {
     return file_error(path, std::string("cannot write the plan: ") + e.what());
   }
