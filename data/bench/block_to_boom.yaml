@@ -1,0 +1,273 @@
+# 128 cells: a 4 x 4 x 8 block into a 2 x 2 x 32 boom along x
+# Written by scripts/make_bench_suite.py; do not edit by hand.
+format: cellsat-problem
+version: 1
+name: block_to_boom
+initial:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {id: nav001, type: navigation, at: [0, 0, 0]}
+    - {id: pwr001, type: power, at: [1, 0, 0]}
+    - {id: ctl001, type: controller, at: [2, 0, 0]}
+    - {id: ctl002, type: controller, at: [3, 0, 0]}
+    - {id: cmp001, type: computation, at: [0, 1, 0]}
+    - {id: cmp002, type: computation, at: [1, 1, 0]}
+    - {id: pwr002, type: power, at: [2, 1, 0]}
+    - {id: ctl003, type: controller, at: [3, 1, 0]}
+    - {id: nav002, type: navigation, at: [0, 2, 0]}
+    - {id: cmp003, type: computation, at: [1, 2, 0]}
+    - {id: ctl004, type: controller, at: [2, 2, 0]}
+    - {id: cmp004, type: computation, at: [3, 2, 0]}
+    - {id: pwr003, type: power, at: [0, 3, 0]}
+    - {id: ctl005, type: controller, at: [1, 3, 0]}
+    - {id: nav003, type: navigation, at: [2, 3, 0]}
+    - {id: pwr004, type: power, at: [3, 3, 0]}
+    - {id: nav004, type: navigation, at: [0, 0, 1]}
+    - {id: nav005, type: navigation, at: [1, 0, 1]}
+    - {id: nav006, type: navigation, at: [2, 0, 1]}
+    - {id: nav007, type: navigation, at: [3, 0, 1]}
+    - {id: ctl006, type: controller, at: [0, 1, 1]}
+    - {id: nav008, type: navigation, at: [1, 1, 1]}
+    - {id: cmp005, type: computation, at: [2, 1, 1]}
+    - {id: ctl007, type: controller, at: [3, 1, 1]}
+    - {id: pwr005, type: power, at: [0, 2, 1]}
+    - {id: pwr006, type: power, at: [1, 2, 1]}
+    - {id: cmp006, type: computation, at: [2, 2, 1]}
+    - {id: pwr007, type: power, at: [3, 2, 1]}
+    - {id: cmp007, type: computation, at: [0, 3, 1]}
+    - {id: pwr008, type: power, at: [1, 3, 1]}
+    - {id: cmp008, type: computation, at: [2, 3, 1]}
+    - {id: ctl008, type: controller, at: [3, 3, 1]}
+    - {id: ctl009, type: controller, at: [0, 0, 2]}
+    - {id: ctl010, type: controller, at: [1, 0, 2]}
+    - {id: nav009, type: navigation, at: [2, 0, 2]}
+    - {id: cmp009, type: computation, at: [3, 0, 2]}
+    - {id: pwr009, type: power, at: [0, 1, 2]}
+    - {id: pwr010, type: power, at: [1, 1, 2]}
+    - {id: ctl011, type: controller, at: [2, 1, 2]}
+    - {id: ctl012, type: controller, at: [3, 1, 2]}
+    - {id: pwr011, type: power, at: [0, 2, 2]}
+    - {id: ctl013, type: controller, at: [1, 2, 2]}
+    - {id: pwr012, type: power, at: [2, 2, 2]}
+    - {id: cmp010, type: computation, at: [3, 2, 2]}
+    - {id: ctl014, type: controller, at: [0, 3, 2]}
+    - {id: pwr013, type: power, at: [1, 3, 2]}
+    - {id: nav010, type: navigation, at: [2, 3, 2]}
+    - {id: nav011, type: navigation, at: [3, 3, 2]}
+    - {id: nav012, type: navigation, at: [0, 0, 3]}
+    - {id: cmp011, type: computation, at: [1, 0, 3]}
+    - {id: nav013, type: navigation, at: [2, 0, 3]}
+    - {id: pwr014, type: power, at: [3, 0, 3]}
+    - {id: nav014, type: navigation, at: [0, 1, 3]}
+    - {id: cmp012, type: computation, at: [1, 1, 3]}
+    - {id: cmp013, type: computation, at: [2, 1, 3]}
+    - {id: pwr015, type: power, at: [3, 1, 3]}
+    - {id: cmp014, type: computation, at: [0, 2, 3]}
+    - {id: pwr016, type: power, at: [1, 2, 3]}
+    - {id: pwr017, type: power, at: [2, 2, 3]}
+    - {id: ctl015, type: controller, at: [3, 2, 3]}
+    - {id: cmp015, type: computation, at: [0, 3, 3]}
+    - {id: cmp016, type: computation, at: [1, 3, 3]}
+    - {id: nav015, type: navigation, at: [2, 3, 3]}
+    - {id: ctl016, type: controller, at: [3, 3, 3]}
+    - {id: ctl017, type: controller, at: [0, 0, 4]}
+    - {id: cmp017, type: computation, at: [1, 0, 4]}
+    - {id: ctl018, type: controller, at: [2, 0, 4]}
+    - {id: ctl019, type: controller, at: [3, 0, 4]}
+    - {id: cmp018, type: computation, at: [0, 1, 4]}
+    - {id: nav016, type: navigation, at: [1, 1, 4]}
+    - {id: nav017, type: navigation, at: [2, 1, 4]}
+    - {id: nav018, type: navigation, at: [3, 1, 4]}
+    - {id: ctl020, type: controller, at: [0, 2, 4]}
+    - {id: pwr018, type: power, at: [1, 2, 4]}
+    - {id: nav019, type: navigation, at: [2, 2, 4]}
+    - {id: ctl021, type: controller, at: [3, 2, 4]}
+    - {id: pwr019, type: power, at: [0, 3, 4]}
+    - {id: cmp019, type: computation, at: [1, 3, 4]}
+    - {id: nav020, type: navigation, at: [2, 3, 4]}
+    - {id: nav021, type: navigation, at: [3, 3, 4]}
+    - {id: ctl022, type: controller, at: [0, 0, 5]}
+    - {id: cmp020, type: computation, at: [1, 0, 5]}
+    - {id: cmp021, type: computation, at: [2, 0, 5]}
+    - {id: ctl023, type: controller, at: [3, 0, 5]}
+    - {id: ctl024, type: controller, at: [0, 1, 5]}
+    - {id: pwr020, type: power, at: [1, 1, 5]}
+    - {id: ctl025, type: controller, at: [2, 1, 5]}
+    - {id: ctl026, type: controller, at: [3, 1, 5]}
+    - {id: nav022, type: navigation, at: [0, 2, 5]}
+    - {id: cmp022, type: computation, at: [1, 2, 5]}
+    - {id: pwr021, type: power, at: [2, 2, 5]}
+    - {id: ctl027, type: controller, at: [3, 2, 5]}
+    - {id: cmp023, type: computation, at: [0, 3, 5]}
+    - {id: pwr022, type: power, at: [1, 3, 5]}
+    - {id: ctl028, type: controller, at: [2, 3, 5]}
+    - {id: cmp024, type: computation, at: [3, 3, 5]}
+    - {id: nav023, type: navigation, at: [0, 0, 6]}
+    - {id: ctl029, type: controller, at: [1, 0, 6]}
+    - {id: pwr023, type: power, at: [2, 0, 6]}
+    - {id: cmp025, type: computation, at: [3, 0, 6]}
+    - {id: pwr024, type: power, at: [0, 1, 6]}
+    - {id: nav024, type: navigation, at: [1, 1, 6]}
+    - {id: pwr025, type: power, at: [2, 1, 6]}
+    - {id: nav025, type: navigation, at: [3, 1, 6]}
+    - {id: pwr026, type: power, at: [0, 2, 6]}
+    - {id: nav026, type: navigation, at: [1, 2, 6]}
+    - {id: ctl030, type: controller, at: [2, 2, 6]}
+    - {id: ctl031, type: controller, at: [3, 2, 6]}
+    - {id: pwr027, type: power, at: [0, 3, 6]}
+    - {id: ctl032, type: controller, at: [1, 3, 6]}
+    - {id: nav027, type: navigation, at: [2, 3, 6]}
+    - {id: nav028, type: navigation, at: [3, 3, 6]}
+    - {id: nav029, type: navigation, at: [0, 0, 7]}
+    - {id: ctl033, type: controller, at: [1, 0, 7]}
+    - {id: nav030, type: navigation, at: [2, 0, 7]}
+    - {id: cmp026, type: computation, at: [3, 0, 7]}
+    - {id: nav031, type: navigation, at: [0, 1, 7]}
+    - {id: nav032, type: navigation, at: [1, 1, 7]}
+    - {id: nav033, type: navigation, at: [2, 1, 7]}
+    - {id: pwr028, type: power, at: [3, 1, 7]}
+    - {id: ctl034, type: controller, at: [0, 2, 7]}
+    - {id: ctl035, type: controller, at: [1, 2, 7]}
+    - {id: ctl036, type: controller, at: [2, 2, 7]}
+    - {id: ctl037, type: controller, at: [3, 2, 7]}
+    - {id: ctl038, type: controller, at: [0, 3, 7]}
+    - {id: pwr029, type: power, at: [1, 3, 7]}
+    - {id: cmp027, type: computation, at: [2, 3, 7]}
+    - {id: ctl039, type: controller, at: [3, 3, 7]}
+  arm: [{cell: nav029, face: +z}, {cell: nav030, face: +z}]
+expected:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {type: controller, at: [0, 0, 0]}
+    - {type: power, at: [1, 0, 0]}
+    - {type: controller, at: [2, 0, 0]}
+    - {type: navigation, at: [3, 0, 0]}
+    - {type: power, at: [4, 0, 0]}
+    - {type: navigation, at: [5, 0, 0]}
+    - {type: power, at: [6, 0, 0]}
+    - {type: controller, at: [7, 0, 0]}
+    - {type: navigation, at: [8, 0, 0]}
+    - {type: computation, at: [9, 0, 0]}
+    - {type: controller, at: [10, 0, 0]}
+    - {type: computation, at: [11, 0, 0]}
+    - {type: power, at: [12, 0, 0]}
+    - {type: controller, at: [13, 0, 0]}
+    - {type: navigation, at: [14, 0, 0]}
+    - {type: navigation, at: [15, 0, 0]}
+    - {type: controller, at: [16, 0, 0]}
+    - {type: navigation, at: [17, 0, 0]}
+    - {type: navigation, at: [18, 0, 0]}
+    - {type: controller, at: [19, 0, 0]}
+    - {type: computation, at: [20, 0, 0]}
+    - {type: controller, at: [21, 0, 0]}
+    - {type: power, at: [22, 0, 0]}
+    - {type: computation, at: [23, 0, 0]}
+    - {type: navigation, at: [24, 0, 0]}
+    - {type: controller, at: [25, 0, 0]}
+    - {type: computation, at: [26, 0, 0]}
+    - {type: controller, at: [27, 0, 0]}
+    - {type: navigation, at: [28, 0, 0]}
+    - {type: power, at: [29, 0, 0]}
+    - {type: navigation, at: [30, 0, 0]}
+    - {type: controller, at: [31, 0, 0]}
+    - {type: controller, at: [0, 1, 0]}
+    - {type: controller, at: [1, 1, 0]}
+    - {type: controller, at: [2, 1, 0]}
+    - {type: power, at: [3, 1, 0]}
+    - {type: navigation, at: [4, 1, 0]}
+    - {type: computation, at: [5, 1, 0]}
+    - {type: power, at: [6, 1, 0]}
+    - {type: navigation, at: [7, 1, 0]}
+    - {type: navigation, at: [8, 1, 0]}
+    - {type: navigation, at: [9, 1, 0]}
+    - {type: computation, at: [10, 1, 0]}
+    - {type: power, at: [11, 1, 0]}
+    - {type: power, at: [12, 1, 0]}
+    - {type: computation, at: [13, 1, 0]}
+    - {type: navigation, at: [14, 1, 0]}
+    - {type: navigation, at: [15, 1, 0]}
+    - {type: controller, at: [16, 1, 0]}
+    - {type: navigation, at: [17, 1, 0]}
+    - {type: controller, at: [18, 1, 0]}
+    - {type: controller, at: [19, 1, 0]}
+    - {type: controller, at: [20, 1, 0]}
+    - {type: controller, at: [21, 1, 0]}
+    - {type: power, at: [22, 1, 0]}
+    - {type: controller, at: [23, 1, 0]}
+    - {type: controller, at: [24, 1, 0]}
+    - {type: controller, at: [25, 1, 0]}
+    - {type: computation, at: [26, 1, 0]}
+    - {type: controller, at: [27, 1, 0]}
+    - {type: navigation, at: [28, 1, 0]}
+    - {type: power, at: [29, 1, 0]}
+    - {type: computation, at: [30, 1, 0]}
+    - {type: computation, at: [31, 1, 0]}
+    - {type: navigation, at: [0, 0, 1]}
+    - {type: navigation, at: [1, 0, 1]}
+    - {type: controller, at: [2, 0, 1]}
+    - {type: power, at: [3, 0, 1]}
+    - {type: navigation, at: [4, 0, 1]}
+    - {type: power, at: [5, 0, 1]}
+    - {type: controller, at: [6, 0, 1]}
+    - {type: power, at: [7, 0, 1]}
+    - {type: navigation, at: [8, 0, 1]}
+    - {type: controller, at: [9, 0, 1]}
+    - {type: navigation, at: [10, 0, 1]}
+    - {type: power, at: [11, 0, 1]}
+    - {type: power, at: [12, 0, 1]}
+    - {type: computation, at: [13, 0, 1]}
+    - {type: power, at: [14, 0, 1]}
+    - {type: power, at: [15, 0, 1]}
+    - {type: computation, at: [16, 0, 1]}
+    - {type: computation, at: [17, 0, 1]}
+    - {type: navigation, at: [18, 0, 1]}
+    - {type: computation, at: [19, 0, 1]}
+    - {type: power, at: [20, 0, 1]}
+    - {type: controller, at: [21, 0, 1]}
+    - {type: computation, at: [22, 0, 1]}
+    - {type: navigation, at: [23, 0, 1]}
+    - {type: computation, at: [24, 0, 1]}
+    - {type: computation, at: [25, 0, 1]}
+    - {type: controller, at: [26, 0, 1]}
+    - {type: computation, at: [27, 0, 1]}
+    - {type: controller, at: [28, 0, 1]}
+    - {type: computation, at: [29, 0, 1]}
+    - {type: computation, at: [30, 0, 1]}
+    - {type: controller, at: [31, 0, 1]}
+    - {type: navigation, at: [0, 1, 1]}
+    - {type: controller, at: [1, 1, 1]}
+    - {type: power, at: [2, 1, 1]}
+    - {type: power, at: [3, 1, 1]}
+    - {type: navigation, at: [4, 1, 1]}
+    - {type: power, at: [5, 1, 1]}
+    - {type: power, at: [6, 1, 1]}
+    - {type: computation, at: [7, 1, 1]}
+    - {type: navigation, at: [8, 1, 1]}
+    - {type: power, at: [9, 1, 1]}
+    - {type: computation, at: [10, 1, 1]}
+    - {type: power, at: [11, 1, 1]}
+    - {type: navigation, at: [12, 1, 1]}
+    - {type: controller, at: [13, 1, 1]}
+    - {type: computation, at: [14, 1, 1]}
+    - {type: controller, at: [15, 1, 1]}
+    - {type: computation, at: [16, 1, 1]}
+    - {type: computation, at: [17, 1, 1]}
+    - {type: controller, at: [18, 1, 1]}
+    - {type: controller, at: [19, 1, 1]}
+    - {type: controller, at: [20, 1, 1]}
+    - {type: power, at: [21, 1, 1]}
+    - {type: computation, at: [22, 1, 1]}
+    - {type: controller, at: [23, 1, 1]}
+    - {type: power, at: [24, 1, 1]}
+    - {type: power, at: [25, 1, 1]}
+    - {type: navigation, at: [26, 1, 1]}
+    - {type: controller, at: [27, 1, 1]}
+    - {type: controller, at: [28, 1, 1]}
+    - {type: navigation, at: [29, 1, 1]}
+    - {type: navigation, at: [30, 1, 1]}
+    - {type: navigation, at: [31, 1, 1]}
+placement: free

@@ -1,0 +1,2065 @@
+# 1024 cells: a 32 x 32 plate into a 16 x 8 x 8 block
+# Written by scripts/make_bench_suite.py; do not edit by hand.
+format: cellsat-problem
+version: 1
+name: plate1024_block
+initial:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {id: ctl001, type: controller, at: [0, 0, 0]}
+    - {id: pwr001, type: power, at: [1, 0, 0]}
+    - {id: pwr002, type: power, at: [2, 0, 0]}
+    - {id: nav001, type: navigation, at: [3, 0, 0]}
+    - {id: ctl002, type: controller, at: [4, 0, 0]}
+    - {id: pwr003, type: power, at: [5, 0, 0]}
+    - {id: nav002, type: navigation, at: [6, 0, 0]}
+    - {id: nav003, type: navigation, at: [7, 0, 0]}
+    - {id: pwr004, type: power, at: [8, 0, 0]}
+    - {id: ctl003, type: controller, at: [9, 0, 0]}
+    - {id: cmp001, type: computation, at: [10, 0, 0]}
+    - {id: pwr005, type: power, at: [11, 0, 0]}
+    - {id: ctl004, type: controller, at: [12, 0, 0]}
+    - {id: pwr006, type: power, at: [13, 0, 0]}
+    - {id: cmp002, type: computation, at: [14, 0, 0]}
+    - {id: pwr007, type: power, at: [15, 0, 0]}
+    - {id: pwr008, type: power, at: [16, 0, 0]}
+    - {id: pwr009, type: power, at: [17, 0, 0]}
+    - {id: nav004, type: navigation, at: [18, 0, 0]}
+    - {id: ctl005, type: controller, at: [19, 0, 0]}
+    - {id: ctl006, type: controller, at: [20, 0, 0]}
+    - {id: ctl007, type: controller, at: [21, 0, 0]}
+    - {id: ctl008, type: controller, at: [22, 0, 0]}
+    - {id: ctl009, type: controller, at: [23, 0, 0]}
+    - {id: nav005, type: navigation, at: [24, 0, 0]}
+    - {id: nav006, type: navigation, at: [25, 0, 0]}
+    - {id: ctl010, type: controller, at: [26, 0, 0]}
+    - {id: nav007, type: navigation, at: [27, 0, 0]}
+    - {id: nav008, type: navigation, at: [28, 0, 0]}
+    - {id: cmp003, type: computation, at: [29, 0, 0]}
+    - {id: cmp004, type: computation, at: [30, 0, 0]}
+    - {id: cmp005, type: computation, at: [31, 0, 0]}
+    - {id: pwr010, type: power, at: [0, 1, 0]}
+    - {id: nav009, type: navigation, at: [1, 1, 0]}
+    - {id: cmp006, type: computation, at: [2, 1, 0]}
+    - {id: ctl011, type: controller, at: [3, 1, 0]}
+    - {id: cmp007, type: computation, at: [4, 1, 0]}
+    - {id: ctl012, type: controller, at: [5, 1, 0]}
+    - {id: pwr011, type: power, at: [6, 1, 0]}
+    - {id: ctl013, type: controller, at: [7, 1, 0]}
+    - {id: pwr012, type: power, at: [8, 1, 0]}
+    - {id: ctl014, type: controller, at: [9, 1, 0]}
+    - {id: ctl015, type: controller, at: [10, 1, 0]}
+    - {id: cmp008, type: computation, at: [11, 1, 0]}
+    - {id: cmp009, type: computation, at: [12, 1, 0]}
+    - {id: nav010, type: navigation, at: [13, 1, 0]}
+    - {id: nav011, type: navigation, at: [14, 1, 0]}
+    - {id: pwr013, type: power, at: [15, 1, 0]}
+    - {id: cmp010, type: computation, at: [16, 1, 0]}
+    - {id: pwr014, type: power, at: [17, 1, 0]}
+    - {id: ctl016, type: controller, at: [18, 1, 0]}
+    - {id: ctl017, type: controller, at: [19, 1, 0]}
+    - {id: pwr015, type: power, at: [20, 1, 0]}
+    - {id: ctl018, type: controller, at: [21, 1, 0]}
+    - {id: pwr016, type: power, at: [22, 1, 0]}
+    - {id: cmp011, type: computation, at: [23, 1, 0]}
+    - {id: cmp012, type: computation, at: [24, 1, 0]}
+    - {id: ctl019, type: controller, at: [25, 1, 0]}
+    - {id: cmp013, type: computation, at: [26, 1, 0]}
+    - {id: nav012, type: navigation, at: [27, 1, 0]}
+    - {id: nav013, type: navigation, at: [28, 1, 0]}
+    - {id: pwr017, type: power, at: [29, 1, 0]}
+    - {id: pwr018, type: power, at: [30, 1, 0]}
+    - {id: ctl020, type: controller, at: [31, 1, 0]}
+    - {id: nav014, type: navigation, at: [0, 2, 0]}
+    - {id: ctl021, type: controller, at: [1, 2, 0]}
+    - {id: nav015, type: navigation, at: [2, 2, 0]}
+    - {id: ctl022, type: controller, at: [3, 2, 0]}
+    - {id: ctl023, type: controller, at: [4, 2, 0]}
+    - {id: cmp014, type: computation, at: [5, 2, 0]}
+    - {id: cmp015, type: computation, at: [6, 2, 0]}
+    - {id: pwr019, type: power, at: [7, 2, 0]}
+    - {id: nav016, type: navigation, at: [8, 2, 0]}
+    - {id: pwr020, type: power, at: [9, 2, 0]}
+    - {id: pwr021, type: power, at: [10, 2, 0]}
+    - {id: nav017, type: navigation, at: [11, 2, 0]}
+    - {id: ctl024, type: controller, at: [12, 2, 0]}
+    - {id: pwr022, type: power, at: [13, 2, 0]}
+    - {id: nav018, type: navigation, at: [14, 2, 0]}
+    - {id: cmp016, type: computation, at: [15, 2, 0]}
+    - {id: ctl025, type: controller, at: [16, 2, 0]}
+    - {id: cmp017, type: computation, at: [17, 2, 0]}
+    - {id: pwr023, type: power, at: [18, 2, 0]}
+    - {id: pwr024, type: power, at: [19, 2, 0]}
+    - {id: cmp018, type: computation, at: [20, 2, 0]}
+    - {id: ctl026, type: controller, at: [21, 2, 0]}
+    - {id: cmp019, type: computation, at: [22, 2, 0]}
+    - {id: nav019, type: navigation, at: [23, 2, 0]}
+    - {id: nav020, type: navigation, at: [24, 2, 0]}
+    - {id: cmp020, type: computation, at: [25, 2, 0]}
+    - {id: cmp021, type: computation, at: [26, 2, 0]}
+    - {id: ctl027, type: controller, at: [27, 2, 0]}
+    - {id: nav021, type: navigation, at: [28, 2, 0]}
+    - {id: nav022, type: navigation, at: [29, 2, 0]}
+    - {id: nav023, type: navigation, at: [30, 2, 0]}
+    - {id: pwr025, type: power, at: [31, 2, 0]}
+    - {id: ctl028, type: controller, at: [0, 3, 0]}
+    - {id: nav024, type: navigation, at: [1, 3, 0]}
+    - {id: ctl029, type: controller, at: [2, 3, 0]}
+    - {id: pwr026, type: power, at: [3, 3, 0]}
+    - {id: cmp022, type: computation, at: [4, 3, 0]}
+    - {id: cmp023, type: computation, at: [5, 3, 0]}
+    - {id: pwr027, type: power, at: [6, 3, 0]}
+    - {id: cmp024, type: computation, at: [7, 3, 0]}
+    - {id: ctl030, type: controller, at: [8, 3, 0]}
+    - {id: cmp025, type: computation, at: [9, 3, 0]}
+    - {id: cmp026, type: computation, at: [10, 3, 0]}
+    - {id: ctl031, type: controller, at: [11, 3, 0]}
+    - {id: ctl032, type: controller, at: [12, 3, 0]}
+    - {id: nav025, type: navigation, at: [13, 3, 0]}
+    - {id: nav026, type: navigation, at: [14, 3, 0]}
+    - {id: pwr028, type: power, at: [15, 3, 0]}
+    - {id: ctl033, type: controller, at: [16, 3, 0]}
+    - {id: cmp027, type: computation, at: [17, 3, 0]}
+    - {id: pwr029, type: power, at: [18, 3, 0]}
+    - {id: pwr030, type: power, at: [19, 3, 0]}
+    - {id: ctl034, type: controller, at: [20, 3, 0]}
+    - {id: cmp028, type: computation, at: [21, 3, 0]}
+    - {id: pwr031, type: power, at: [22, 3, 0]}
+    - {id: nav027, type: navigation, at: [23, 3, 0]}
+    - {id: nav028, type: navigation, at: [24, 3, 0]}
+    - {id: pwr032, type: power, at: [25, 3, 0]}
+    - {id: pwr033, type: power, at: [26, 3, 0]}
+    - {id: nav029, type: navigation, at: [27, 3, 0]}
+    - {id: pwr034, type: power, at: [28, 3, 0]}
+    - {id: cmp029, type: computation, at: [29, 3, 0]}
+    - {id: ctl035, type: controller, at: [30, 3, 0]}
+    - {id: pwr035, type: power, at: [31, 3, 0]}
+    - {id: pwr036, type: power, at: [0, 4, 0]}
+    - {id: nav030, type: navigation, at: [1, 4, 0]}
+    - {id: ctl036, type: controller, at: [2, 4, 0]}
+    - {id: nav031, type: navigation, at: [3, 4, 0]}
+    - {id: nav032, type: navigation, at: [4, 4, 0]}
+    - {id: pwr037, type: power, at: [5, 4, 0]}
+    - {id: nav033, type: navigation, at: [6, 4, 0]}
+    - {id: pwr038, type: power, at: [7, 4, 0]}
+    - {id: ctl037, type: controller, at: [8, 4, 0]}
+    - {id: cmp030, type: computation, at: [9, 4, 0]}
+    - {id: nav034, type: navigation, at: [10, 4, 0]}
+    - {id: ctl038, type: controller, at: [11, 4, 0]}
+    - {id: nav035, type: navigation, at: [12, 4, 0]}
+    - {id: cmp031, type: computation, at: [13, 4, 0]}
+    - {id: nav036, type: navigation, at: [14, 4, 0]}
+    - {id: cmp032, type: computation, at: [15, 4, 0]}
+    - {id: cmp033, type: computation, at: [16, 4, 0]}
+    - {id: cmp034, type: computation, at: [17, 4, 0]}
+    - {id: nav037, type: navigation, at: [18, 4, 0]}
+    - {id: cmp035, type: computation, at: [19, 4, 0]}
+    - {id: ctl039, type: controller, at: [20, 4, 0]}
+    - {id: nav038, type: navigation, at: [21, 4, 0]}
+    - {id: pwr039, type: power, at: [22, 4, 0]}
+    - {id: nav039, type: navigation, at: [23, 4, 0]}
+    - {id: cmp036, type: computation, at: [24, 4, 0]}
+    - {id: ctl040, type: controller, at: [25, 4, 0]}
+    - {id: ctl041, type: controller, at: [26, 4, 0]}
+    - {id: nav040, type: navigation, at: [27, 4, 0]}
+    - {id: nav041, type: navigation, at: [28, 4, 0]}
+    - {id: ctl042, type: controller, at: [29, 4, 0]}
+    - {id: ctl043, type: controller, at: [30, 4, 0]}
+    - {id: pwr040, type: power, at: [31, 4, 0]}
+    - {id: pwr041, type: power, at: [0, 5, 0]}
+    - {id: pwr042, type: power, at: [1, 5, 0]}
+    - {id: ctl044, type: controller, at: [2, 5, 0]}
+    - {id: cmp037, type: computation, at: [3, 5, 0]}
+    - {id: nav042, type: navigation, at: [4, 5, 0]}
+    - {id: pwr043, type: power, at: [5, 5, 0]}
+    - {id: pwr044, type: power, at: [6, 5, 0]}
+    - {id: ctl045, type: controller, at: [7, 5, 0]}
+    - {id: pwr045, type: power, at: [8, 5, 0]}
+    - {id: pwr046, type: power, at: [9, 5, 0]}
+    - {id: pwr047, type: power, at: [10, 5, 0]}
+    - {id: pwr048, type: power, at: [11, 5, 0]}
+    - {id: pwr049, type: power, at: [12, 5, 0]}
+    - {id: ctl046, type: controller, at: [13, 5, 0]}
+    - {id: nav043, type: navigation, at: [14, 5, 0]}
+    - {id: pwr050, type: power, at: [15, 5, 0]}
+    - {id: pwr051, type: power, at: [16, 5, 0]}
+    - {id: cmp038, type: computation, at: [17, 5, 0]}
+    - {id: nav044, type: navigation, at: [18, 5, 0]}
+    - {id: pwr052, type: power, at: [19, 5, 0]}
+    - {id: cmp039, type: computation, at: [20, 5, 0]}
+    - {id: cmp040, type: computation, at: [21, 5, 0]}
+    - {id: cmp041, type: computation, at: [22, 5, 0]}
+    - {id: pwr053, type: power, at: [23, 5, 0]}
+    - {id: pwr054, type: power, at: [24, 5, 0]}
+    - {id: cmp042, type: computation, at: [25, 5, 0]}
+    - {id: pwr055, type: power, at: [26, 5, 0]}
+    - {id: cmp043, type: computation, at: [27, 5, 0]}
+    - {id: ctl047, type: controller, at: [28, 5, 0]}
+    - {id: cmp044, type: computation, at: [29, 5, 0]}
+    - {id: nav045, type: navigation, at: [30, 5, 0]}
+    - {id: nav046, type: navigation, at: [31, 5, 0]}
+    - {id: pwr056, type: power, at: [0, 6, 0]}
+    - {id: cmp045, type: computation, at: [1, 6, 0]}
+    - {id: cmp046, type: computation, at: [2, 6, 0]}
+    - {id: cmp047, type: computation, at: [3, 6, 0]}
+    - {id: cmp048, type: computation, at: [4, 6, 0]}
+    - {id: cmp049, type: computation, at: [5, 6, 0]}
+    - {id: nav047, type: navigation, at: [6, 6, 0]}
+    - {id: nav048, type: navigation, at: [7, 6, 0]}
+    - {id: cmp050, type: computation, at: [8, 6, 0]}
+    - {id: ctl048, type: controller, at: [9, 6, 0]}
+    - {id: pwr057, type: power, at: [10, 6, 0]}
+    - {id: cmp051, type: computation, at: [11, 6, 0]}
+    - {id: nav049, type: navigation, at: [12, 6, 0]}
+    - {id: pwr058, type: power, at: [13, 6, 0]}
+    - {id: ctl049, type: controller, at: [14, 6, 0]}
+    - {id: nav050, type: navigation, at: [15, 6, 0]}
+    - {id: nav051, type: navigation, at: [16, 6, 0]}
+    - {id: cmp052, type: computation, at: [17, 6, 0]}
+    - {id: nav052, type: navigation, at: [18, 6, 0]}
+    - {id: nav053, type: navigation, at: [19, 6, 0]}
+    - {id: cmp053, type: computation, at: [20, 6, 0]}
+    - {id: cmp054, type: computation, at: [21, 6, 0]}
+    - {id: nav054, type: navigation, at: [22, 6, 0]}
+    - {id: nav055, type: navigation, at: [23, 6, 0]}
+    - {id: ctl050, type: controller, at: [24, 6, 0]}
+    - {id: pwr059, type: power, at: [25, 6, 0]}
+    - {id: nav056, type: navigation, at: [26, 6, 0]}
+    - {id: ctl051, type: controller, at: [27, 6, 0]}
+    - {id: pwr060, type: power, at: [28, 6, 0]}
+    - {id: pwr061, type: power, at: [29, 6, 0]}
+    - {id: pwr062, type: power, at: [30, 6, 0]}
+    - {id: ctl052, type: controller, at: [31, 6, 0]}
+    - {id: nav057, type: navigation, at: [0, 7, 0]}
+    - {id: pwr063, type: power, at: [1, 7, 0]}
+    - {id: nav058, type: navigation, at: [2, 7, 0]}
+    - {id: ctl053, type: controller, at: [3, 7, 0]}
+    - {id: ctl054, type: controller, at: [4, 7, 0]}
+    - {id: ctl055, type: controller, at: [5, 7, 0]}
+    - {id: cmp055, type: computation, at: [6, 7, 0]}
+    - {id: ctl056, type: controller, at: [7, 7, 0]}
+    - {id: nav059, type: navigation, at: [8, 7, 0]}
+    - {id: cmp056, type: computation, at: [9, 7, 0]}
+    - {id: pwr064, type: power, at: [10, 7, 0]}
+    - {id: pwr065, type: power, at: [11, 7, 0]}
+    - {id: cmp057, type: computation, at: [12, 7, 0]}
+    - {id: nav060, type: navigation, at: [13, 7, 0]}
+    - {id: nav061, type: navigation, at: [14, 7, 0]}
+    - {id: ctl057, type: controller, at: [15, 7, 0]}
+    - {id: nav062, type: navigation, at: [16, 7, 0]}
+    - {id: cmp058, type: computation, at: [17, 7, 0]}
+    - {id: nav063, type: navigation, at: [18, 7, 0]}
+    - {id: cmp059, type: computation, at: [19, 7, 0]}
+    - {id: cmp060, type: computation, at: [20, 7, 0]}
+    - {id: ctl058, type: controller, at: [21, 7, 0]}
+    - {id: ctl059, type: controller, at: [22, 7, 0]}
+    - {id: ctl060, type: controller, at: [23, 7, 0]}
+    - {id: nav064, type: navigation, at: [24, 7, 0]}
+    - {id: cmp061, type: computation, at: [25, 7, 0]}
+    - {id: nav065, type: navigation, at: [26, 7, 0]}
+    - {id: pwr066, type: power, at: [27, 7, 0]}
+    - {id: pwr067, type: power, at: [28, 7, 0]}
+    - {id: nav066, type: navigation, at: [29, 7, 0]}
+    - {id: ctl061, type: controller, at: [30, 7, 0]}
+    - {id: nav067, type: navigation, at: [31, 7, 0]}
+    - {id: cmp062, type: computation, at: [0, 8, 0]}
+    - {id: pwr068, type: power, at: [1, 8, 0]}
+    - {id: nav068, type: navigation, at: [2, 8, 0]}
+    - {id: pwr069, type: power, at: [3, 8, 0]}
+    - {id: ctl062, type: controller, at: [4, 8, 0]}
+    - {id: ctl063, type: controller, at: [5, 8, 0]}
+    - {id: ctl064, type: controller, at: [6, 8, 0]}
+    - {id: nav069, type: navigation, at: [7, 8, 0]}
+    - {id: pwr070, type: power, at: [8, 8, 0]}
+    - {id: pwr071, type: power, at: [9, 8, 0]}
+    - {id: pwr072, type: power, at: [10, 8, 0]}
+    - {id: ctl065, type: controller, at: [11, 8, 0]}
+    - {id: cmp063, type: computation, at: [12, 8, 0]}
+    - {id: nav070, type: navigation, at: [13, 8, 0]}
+    - {id: cmp064, type: computation, at: [14, 8, 0]}
+    - {id: ctl066, type: controller, at: [15, 8, 0]}
+    - {id: pwr073, type: power, at: [16, 8, 0]}
+    - {id: cmp065, type: computation, at: [17, 8, 0]}
+    - {id: nav071, type: navigation, at: [18, 8, 0]}
+    - {id: pwr074, type: power, at: [19, 8, 0]}
+    - {id: pwr075, type: power, at: [20, 8, 0]}
+    - {id: pwr076, type: power, at: [21, 8, 0]}
+    - {id: nav072, type: navigation, at: [22, 8, 0]}
+    - {id: nav073, type: navigation, at: [23, 8, 0]}
+    - {id: nav074, type: navigation, at: [24, 8, 0]}
+    - {id: ctl067, type: controller, at: [25, 8, 0]}
+    - {id: pwr077, type: power, at: [26, 8, 0]}
+    - {id: nav075, type: navigation, at: [27, 8, 0]}
+    - {id: ctl068, type: controller, at: [28, 8, 0]}
+    - {id: cmp066, type: computation, at: [29, 8, 0]}
+    - {id: ctl069, type: controller, at: [30, 8, 0]}
+    - {id: pwr078, type: power, at: [31, 8, 0]}
+    - {id: pwr079, type: power, at: [0, 9, 0]}
+    - {id: pwr080, type: power, at: [1, 9, 0]}
+    - {id: pwr081, type: power, at: [2, 9, 0]}
+    - {id: nav076, type: navigation, at: [3, 9, 0]}
+    - {id: ctl070, type: controller, at: [4, 9, 0]}
+    - {id: pwr082, type: power, at: [5, 9, 0]}
+    - {id: ctl071, type: controller, at: [6, 9, 0]}
+    - {id: ctl072, type: controller, at: [7, 9, 0]}
+    - {id: ctl073, type: controller, at: [8, 9, 0]}
+    - {id: pwr083, type: power, at: [9, 9, 0]}
+    - {id: nav077, type: navigation, at: [10, 9, 0]}
+    - {id: ctl074, type: controller, at: [11, 9, 0]}
+    - {id: pwr084, type: power, at: [12, 9, 0]}
+    - {id: pwr085, type: power, at: [13, 9, 0]}
+    - {id: cmp067, type: computation, at: [14, 9, 0]}
+    - {id: ctl075, type: controller, at: [15, 9, 0]}
+    - {id: nav078, type: navigation, at: [16, 9, 0]}
+    - {id: nav079, type: navigation, at: [17, 9, 0]}
+    - {id: cmp068, type: computation, at: [18, 9, 0]}
+    - {id: ctl076, type: controller, at: [19, 9, 0]}
+    - {id: cmp069, type: computation, at: [20, 9, 0]}
+    - {id: pwr086, type: power, at: [21, 9, 0]}
+    - {id: ctl077, type: controller, at: [22, 9, 0]}
+    - {id: pwr087, type: power, at: [23, 9, 0]}
+    - {id: pwr088, type: power, at: [24, 9, 0]}
+    - {id: cmp070, type: computation, at: [25, 9, 0]}
+    - {id: cmp071, type: computation, at: [26, 9, 0]}
+    - {id: ctl078, type: controller, at: [27, 9, 0]}
+    - {id: ctl079, type: controller, at: [28, 9, 0]}
+    - {id: pwr089, type: power, at: [29, 9, 0]}
+    - {id: ctl080, type: controller, at: [30, 9, 0]}
+    - {id: cmp072, type: computation, at: [31, 9, 0]}
+    - {id: cmp073, type: computation, at: [0, 10, 0]}
+    - {id: pwr090, type: power, at: [1, 10, 0]}
+    - {id: nav080, type: navigation, at: [2, 10, 0]}
+    - {id: pwr091, type: power, at: [3, 10, 0]}
+    - {id: nav081, type: navigation, at: [4, 10, 0]}
+    - {id: ctl081, type: controller, at: [5, 10, 0]}
+    - {id: pwr092, type: power, at: [6, 10, 0]}
+    - {id: cmp074, type: computation, at: [7, 10, 0]}
+    - {id: pwr093, type: power, at: [8, 10, 0]}
+    - {id: pwr094, type: power, at: [9, 10, 0]}
+    - {id: pwr095, type: power, at: [10, 10, 0]}
+    - {id: pwr096, type: power, at: [11, 10, 0]}
+    - {id: cmp075, type: computation, at: [12, 10, 0]}
+    - {id: pwr097, type: power, at: [13, 10, 0]}
+    - {id: pwr098, type: power, at: [14, 10, 0]}
+    - {id: nav082, type: navigation, at: [15, 10, 0]}
+    - {id: ctl082, type: controller, at: [16, 10, 0]}
+    - {id: ctl083, type: controller, at: [17, 10, 0]}
+    - {id: cmp076, type: computation, at: [18, 10, 0]}
+    - {id: ctl084, type: controller, at: [19, 10, 0]}
+    - {id: nav083, type: navigation, at: [20, 10, 0]}
+    - {id: nav084, type: navigation, at: [21, 10, 0]}
+    - {id: cmp077, type: computation, at: [22, 10, 0]}
+    - {id: cmp078, type: computation, at: [23, 10, 0]}
+    - {id: pwr099, type: power, at: [24, 10, 0]}
+    - {id: nav085, type: navigation, at: [25, 10, 0]}
+    - {id: cmp079, type: computation, at: [26, 10, 0]}
+    - {id: nav086, type: navigation, at: [27, 10, 0]}
+    - {id: nav087, type: navigation, at: [28, 10, 0]}
+    - {id: cmp080, type: computation, at: [29, 10, 0]}
+    - {id: cmp081, type: computation, at: [30, 10, 0]}
+    - {id: ctl085, type: controller, at: [31, 10, 0]}
+    - {id: pwr100, type: power, at: [0, 11, 0]}
+    - {id: cmp082, type: computation, at: [1, 11, 0]}
+    - {id: nav088, type: navigation, at: [2, 11, 0]}
+    - {id: ctl086, type: controller, at: [3, 11, 0]}
+    - {id: ctl087, type: controller, at: [4, 11, 0]}
+    - {id: ctl088, type: controller, at: [5, 11, 0]}
+    - {id: pwr101, type: power, at: [6, 11, 0]}
+    - {id: pwr102, type: power, at: [7, 11, 0]}
+    - {id: ctl089, type: controller, at: [8, 11, 0]}
+    - {id: pwr103, type: power, at: [9, 11, 0]}
+    - {id: nav089, type: navigation, at: [10, 11, 0]}
+    - {id: ctl090, type: controller, at: [11, 11, 0]}
+    - {id: pwr104, type: power, at: [12, 11, 0]}
+    - {id: pwr105, type: power, at: [13, 11, 0]}
+    - {id: ctl091, type: controller, at: [14, 11, 0]}
+    - {id: cmp083, type: computation, at: [15, 11, 0]}
+    - {id: pwr106, type: power, at: [16, 11, 0]}
+    - {id: nav090, type: navigation, at: [17, 11, 0]}
+    - {id: cmp084, type: computation, at: [18, 11, 0]}
+    - {id: pwr107, type: power, at: [19, 11, 0]}
+    - {id: nav091, type: navigation, at: [20, 11, 0]}
+    - {id: ctl092, type: controller, at: [21, 11, 0]}
+    - {id: nav092, type: navigation, at: [22, 11, 0]}
+    - {id: nav093, type: navigation, at: [23, 11, 0]}
+    - {id: pwr108, type: power, at: [24, 11, 0]}
+    - {id: ctl093, type: controller, at: [25, 11, 0]}
+    - {id: ctl094, type: controller, at: [26, 11, 0]}
+    - {id: ctl095, type: controller, at: [27, 11, 0]}
+    - {id: nav094, type: navigation, at: [28, 11, 0]}
+    - {id: pwr109, type: power, at: [29, 11, 0]}
+    - {id: nav095, type: navigation, at: [30, 11, 0]}
+    - {id: nav096, type: navigation, at: [31, 11, 0]}
+    - {id: nav097, type: navigation, at: [0, 12, 0]}
+    - {id: ctl096, type: controller, at: [1, 12, 0]}
+    - {id: nav098, type: navigation, at: [2, 12, 0]}
+    - {id: pwr110, type: power, at: [3, 12, 0]}
+    - {id: pwr111, type: power, at: [4, 12, 0]}
+    - {id: pwr112, type: power, at: [5, 12, 0]}
+    - {id: ctl097, type: controller, at: [6, 12, 0]}
+    - {id: pwr113, type: power, at: [7, 12, 0]}
+    - {id: pwr114, type: power, at: [8, 12, 0]}
+    - {id: nav099, type: navigation, at: [9, 12, 0]}
+    - {id: nav100, type: navigation, at: [10, 12, 0]}
+    - {id: nav101, type: navigation, at: [11, 12, 0]}
+    - {id: cmp085, type: computation, at: [12, 12, 0]}
+    - {id: nav102, type: navigation, at: [13, 12, 0]}
+    - {id: pwr115, type: power, at: [14, 12, 0]}
+    - {id: pwr116, type: power, at: [15, 12, 0]}
+    - {id: cmp086, type: computation, at: [16, 12, 0]}
+    - {id: pwr117, type: power, at: [17, 12, 0]}
+    - {id: nav103, type: navigation, at: [18, 12, 0]}
+    - {id: nav104, type: navigation, at: [19, 12, 0]}
+    - {id: pwr118, type: power, at: [20, 12, 0]}
+    - {id: nav105, type: navigation, at: [21, 12, 0]}
+    - {id: pwr119, type: power, at: [22, 12, 0]}
+    - {id: nav106, type: navigation, at: [23, 12, 0]}
+    - {id: nav107, type: navigation, at: [24, 12, 0]}
+    - {id: nav108, type: navigation, at: [25, 12, 0]}
+    - {id: ctl098, type: controller, at: [26, 12, 0]}
+    - {id: nav109, type: navigation, at: [27, 12, 0]}
+    - {id: nav110, type: navigation, at: [28, 12, 0]}
+    - {id: nav111, type: navigation, at: [29, 12, 0]}
+    - {id: pwr120, type: power, at: [30, 12, 0]}
+    - {id: nav112, type: navigation, at: [31, 12, 0]}
+    - {id: ctl099, type: controller, at: [0, 13, 0]}
+    - {id: ctl100, type: controller, at: [1, 13, 0]}
+    - {id: ctl101, type: controller, at: [2, 13, 0]}
+    - {id: pwr121, type: power, at: [3, 13, 0]}
+    - {id: ctl102, type: controller, at: [4, 13, 0]}
+    - {id: cmp087, type: computation, at: [5, 13, 0]}
+    - {id: cmp088, type: computation, at: [6, 13, 0]}
+    - {id: pwr122, type: power, at: [7, 13, 0]}
+    - {id: ctl103, type: controller, at: [8, 13, 0]}
+    - {id: nav113, type: navigation, at: [9, 13, 0]}
+    - {id: cmp089, type: computation, at: [10, 13, 0]}
+    - {id: pwr123, type: power, at: [11, 13, 0]}
+    - {id: cmp090, type: computation, at: [12, 13, 0]}
+    - {id: nav114, type: navigation, at: [13, 13, 0]}
+    - {id: pwr124, type: power, at: [14, 13, 0]}
+    - {id: pwr125, type: power, at: [15, 13, 0]}
+    - {id: pwr126, type: power, at: [16, 13, 0]}
+    - {id: pwr127, type: power, at: [17, 13, 0]}
+    - {id: pwr128, type: power, at: [18, 13, 0]}
+    - {id: pwr129, type: power, at: [19, 13, 0]}
+    - {id: cmp091, type: computation, at: [20, 13, 0]}
+    - {id: nav115, type: navigation, at: [21, 13, 0]}
+    - {id: pwr130, type: power, at: [22, 13, 0]}
+    - {id: cmp092, type: computation, at: [23, 13, 0]}
+    - {id: nav116, type: navigation, at: [24, 13, 0]}
+    - {id: ctl104, type: controller, at: [25, 13, 0]}
+    - {id: nav117, type: navigation, at: [26, 13, 0]}
+    - {id: pwr131, type: power, at: [27, 13, 0]}
+    - {id: cmp093, type: computation, at: [28, 13, 0]}
+    - {id: pwr132, type: power, at: [29, 13, 0]}
+    - {id: nav118, type: navigation, at: [30, 13, 0]}
+    - {id: pwr133, type: power, at: [31, 13, 0]}
+    - {id: nav119, type: navigation, at: [0, 14, 0]}
+    - {id: nav120, type: navigation, at: [1, 14, 0]}
+    - {id: cmp094, type: computation, at: [2, 14, 0]}
+    - {id: cmp095, type: computation, at: [3, 14, 0]}
+    - {id: nav121, type: navigation, at: [4, 14, 0]}
+    - {id: ctl105, type: controller, at: [5, 14, 0]}
+    - {id: nav122, type: navigation, at: [6, 14, 0]}
+    - {id: nav123, type: navigation, at: [7, 14, 0]}
+    - {id: cmp096, type: computation, at: [8, 14, 0]}
+    - {id: ctl106, type: controller, at: [9, 14, 0]}
+    - {id: pwr134, type: power, at: [10, 14, 0]}
+    - {id: pwr135, type: power, at: [11, 14, 0]}
+    - {id: pwr136, type: power, at: [12, 14, 0]}
+    - {id: nav124, type: navigation, at: [13, 14, 0]}
+    - {id: ctl107, type: controller, at: [14, 14, 0]}
+    - {id: cmp097, type: computation, at: [15, 14, 0]}
+    - {id: cmp098, type: computation, at: [16, 14, 0]}
+    - {id: cmp099, type: computation, at: [17, 14, 0]}
+    - {id: cmp100, type: computation, at: [18, 14, 0]}
+    - {id: ctl108, type: controller, at: [19, 14, 0]}
+    - {id: ctl109, type: controller, at: [20, 14, 0]}
+    - {id: nav125, type: navigation, at: [21, 14, 0]}
+    - {id: pwr137, type: power, at: [22, 14, 0]}
+    - {id: ctl110, type: controller, at: [23, 14, 0]}
+    - {id: ctl111, type: controller, at: [24, 14, 0]}
+    - {id: pwr138, type: power, at: [25, 14, 0]}
+    - {id: ctl112, type: controller, at: [26, 14, 0]}
+    - {id: nav126, type: navigation, at: [27, 14, 0]}
+    - {id: pwr139, type: power, at: [28, 14, 0]}
+    - {id: cmp101, type: computation, at: [29, 14, 0]}
+    - {id: nav127, type: navigation, at: [30, 14, 0]}
+    - {id: cmp102, type: computation, at: [31, 14, 0]}
+    - {id: cmp103, type: computation, at: [0, 15, 0]}
+    - {id: ctl113, type: controller, at: [1, 15, 0]}
+    - {id: pwr140, type: power, at: [2, 15, 0]}
+    - {id: pwr141, type: power, at: [3, 15, 0]}
+    - {id: nav128, type: navigation, at: [4, 15, 0]}
+    - {id: pwr142, type: power, at: [5, 15, 0]}
+    - {id: pwr143, type: power, at: [6, 15, 0]}
+    - {id: pwr144, type: power, at: [7, 15, 0]}
+    - {id: nav129, type: navigation, at: [8, 15, 0]}
+    - {id: nav130, type: navigation, at: [9, 15, 0]}
+    - {id: cmp104, type: computation, at: [10, 15, 0]}
+    - {id: nav131, type: navigation, at: [11, 15, 0]}
+    - {id: pwr145, type: power, at: [12, 15, 0]}
+    - {id: ctl114, type: controller, at: [13, 15, 0]}
+    - {id: nav132, type: navigation, at: [14, 15, 0]}
+    - {id: cmp105, type: computation, at: [15, 15, 0]}
+    - {id: nav133, type: navigation, at: [16, 15, 0]}
+    - {id: pwr146, type: power, at: [17, 15, 0]}
+    - {id: pwr147, type: power, at: [18, 15, 0]}
+    - {id: nav134, type: navigation, at: [19, 15, 0]}
+    - {id: nav135, type: navigation, at: [20, 15, 0]}
+    - {id: ctl115, type: controller, at: [21, 15, 0]}
+    - {id: cmp106, type: computation, at: [22, 15, 0]}
+    - {id: ctl116, type: controller, at: [23, 15, 0]}
+    - {id: pwr148, type: power, at: [24, 15, 0]}
+    - {id: cmp107, type: computation, at: [25, 15, 0]}
+    - {id: ctl117, type: controller, at: [26, 15, 0]}
+    - {id: nav136, type: navigation, at: [27, 15, 0]}
+    - {id: cmp108, type: computation, at: [28, 15, 0]}
+    - {id: cmp109, type: computation, at: [29, 15, 0]}
+    - {id: pwr149, type: power, at: [30, 15, 0]}
+    - {id: cmp110, type: computation, at: [31, 15, 0]}
+    - {id: cmp111, type: computation, at: [0, 16, 0]}
+    - {id: pwr150, type: power, at: [1, 16, 0]}
+    - {id: cmp112, type: computation, at: [2, 16, 0]}
+    - {id: nav137, type: navigation, at: [3, 16, 0]}
+    - {id: nav138, type: navigation, at: [4, 16, 0]}
+    - {id: ctl118, type: controller, at: [5, 16, 0]}
+    - {id: nav139, type: navigation, at: [6, 16, 0]}
+    - {id: cmp113, type: computation, at: [7, 16, 0]}
+    - {id: pwr151, type: power, at: [8, 16, 0]}
+    - {id: ctl119, type: controller, at: [9, 16, 0]}
+    - {id: ctl120, type: controller, at: [10, 16, 0]}
+    - {id: cmp114, type: computation, at: [11, 16, 0]}
+    - {id: cmp115, type: computation, at: [12, 16, 0]}
+    - {id: ctl121, type: controller, at: [13, 16, 0]}
+    - {id: pwr152, type: power, at: [14, 16, 0]}
+    - {id: cmp116, type: computation, at: [15, 16, 0]}
+    - {id: cmp117, type: computation, at: [16, 16, 0]}
+    - {id: nav140, type: navigation, at: [17, 16, 0]}
+    - {id: ctl122, type: controller, at: [18, 16, 0]}
+    - {id: ctl123, type: controller, at: [19, 16, 0]}
+    - {id: nav141, type: navigation, at: [20, 16, 0]}
+    - {id: pwr153, type: power, at: [21, 16, 0]}
+    - {id: ctl124, type: controller, at: [22, 16, 0]}
+    - {id: ctl125, type: controller, at: [23, 16, 0]}
+    - {id: cmp118, type: computation, at: [24, 16, 0]}
+    - {id: ctl126, type: controller, at: [25, 16, 0]}
+    - {id: pwr154, type: power, at: [26, 16, 0]}
+    - {id: pwr155, type: power, at: [27, 16, 0]}
+    - {id: pwr156, type: power, at: [28, 16, 0]}
+    - {id: cmp119, type: computation, at: [29, 16, 0]}
+    - {id: nav142, type: navigation, at: [30, 16, 0]}
+    - {id: pwr157, type: power, at: [31, 16, 0]}
+    - {id: cmp120, type: computation, at: [0, 17, 0]}
+    - {id: cmp121, type: computation, at: [1, 17, 0]}
+    - {id: pwr158, type: power, at: [2, 17, 0]}
+    - {id: ctl127, type: controller, at: [3, 17, 0]}
+    - {id: cmp122, type: computation, at: [4, 17, 0]}
+    - {id: ctl128, type: controller, at: [5, 17, 0]}
+    - {id: cmp123, type: computation, at: [6, 17, 0]}
+    - {id: cmp124, type: computation, at: [7, 17, 0]}
+    - {id: nav143, type: navigation, at: [8, 17, 0]}
+    - {id: ctl129, type: controller, at: [9, 17, 0]}
+    - {id: pwr159, type: power, at: [10, 17, 0]}
+    - {id: cmp125, type: computation, at: [11, 17, 0]}
+    - {id: ctl130, type: controller, at: [12, 17, 0]}
+    - {id: pwr160, type: power, at: [13, 17, 0]}
+    - {id: nav144, type: navigation, at: [14, 17, 0]}
+    - {id: cmp126, type: computation, at: [15, 17, 0]}
+    - {id: ctl131, type: controller, at: [16, 17, 0]}
+    - {id: nav145, type: navigation, at: [17, 17, 0]}
+    - {id: nav146, type: navigation, at: [18, 17, 0]}
+    - {id: ctl132, type: controller, at: [19, 17, 0]}
+    - {id: ctl133, type: controller, at: [20, 17, 0]}
+    - {id: ctl134, type: controller, at: [21, 17, 0]}
+    - {id: ctl135, type: controller, at: [22, 17, 0]}
+    - {id: cmp127, type: computation, at: [23, 17, 0]}
+    - {id: ctl136, type: controller, at: [24, 17, 0]}
+    - {id: nav147, type: navigation, at: [25, 17, 0]}
+    - {id: nav148, type: navigation, at: [26, 17, 0]}
+    - {id: pwr161, type: power, at: [27, 17, 0]}
+    - {id: cmp128, type: computation, at: [28, 17, 0]}
+    - {id: pwr162, type: power, at: [29, 17, 0]}
+    - {id: nav149, type: navigation, at: [30, 17, 0]}
+    - {id: nav150, type: navigation, at: [31, 17, 0]}
+    - {id: cmp129, type: computation, at: [0, 18, 0]}
+    - {id: ctl137, type: controller, at: [1, 18, 0]}
+    - {id: nav151, type: navigation, at: [2, 18, 0]}
+    - {id: cmp130, type: computation, at: [3, 18, 0]}
+    - {id: ctl138, type: controller, at: [4, 18, 0]}
+    - {id: nav152, type: navigation, at: [5, 18, 0]}
+    - {id: pwr163, type: power, at: [6, 18, 0]}
+    - {id: cmp131, type: computation, at: [7, 18, 0]}
+    - {id: nav153, type: navigation, at: [8, 18, 0]}
+    - {id: nav154, type: navigation, at: [9, 18, 0]}
+    - {id: pwr164, type: power, at: [10, 18, 0]}
+    - {id: pwr165, type: power, at: [11, 18, 0]}
+    - {id: nav155, type: navigation, at: [12, 18, 0]}
+    - {id: cmp132, type: computation, at: [13, 18, 0]}
+    - {id: pwr166, type: power, at: [14, 18, 0]}
+    - {id: ctl139, type: controller, at: [15, 18, 0]}
+    - {id: nav156, type: navigation, at: [16, 18, 0]}
+    - {id: pwr167, type: power, at: [17, 18, 0]}
+    - {id: cmp133, type: computation, at: [18, 18, 0]}
+    - {id: nav157, type: navigation, at: [19, 18, 0]}
+    - {id: ctl140, type: controller, at: [20, 18, 0]}
+    - {id: cmp134, type: computation, at: [21, 18, 0]}
+    - {id: nav158, type: navigation, at: [22, 18, 0]}
+    - {id: ctl141, type: controller, at: [23, 18, 0]}
+    - {id: cmp135, type: computation, at: [24, 18, 0]}
+    - {id: ctl142, type: controller, at: [25, 18, 0]}
+    - {id: pwr168, type: power, at: [26, 18, 0]}
+    - {id: pwr169, type: power, at: [27, 18, 0]}
+    - {id: pwr170, type: power, at: [28, 18, 0]}
+    - {id: ctl143, type: controller, at: [29, 18, 0]}
+    - {id: cmp136, type: computation, at: [30, 18, 0]}
+    - {id: nav159, type: navigation, at: [31, 18, 0]}
+    - {id: pwr171, type: power, at: [0, 19, 0]}
+    - {id: pwr172, type: power, at: [1, 19, 0]}
+    - {id: cmp137, type: computation, at: [2, 19, 0]}
+    - {id: pwr173, type: power, at: [3, 19, 0]}
+    - {id: pwr174, type: power, at: [4, 19, 0]}
+    - {id: nav160, type: navigation, at: [5, 19, 0]}
+    - {id: nav161, type: navigation, at: [6, 19, 0]}
+    - {id: nav162, type: navigation, at: [7, 19, 0]}
+    - {id: ctl144, type: controller, at: [8, 19, 0]}
+    - {id: cmp138, type: computation, at: [9, 19, 0]}
+    - {id: ctl145, type: controller, at: [10, 19, 0]}
+    - {id: cmp139, type: computation, at: [11, 19, 0]}
+    - {id: cmp140, type: computation, at: [12, 19, 0]}
+    - {id: nav163, type: navigation, at: [13, 19, 0]}
+    - {id: ctl146, type: controller, at: [14, 19, 0]}
+    - {id: pwr175, type: power, at: [15, 19, 0]}
+    - {id: cmp141, type: computation, at: [16, 19, 0]}
+    - {id: cmp142, type: computation, at: [17, 19, 0]}
+    - {id: ctl147, type: controller, at: [18, 19, 0]}
+    - {id: nav164, type: navigation, at: [19, 19, 0]}
+    - {id: nav165, type: navigation, at: [20, 19, 0]}
+    - {id: ctl148, type: controller, at: [21, 19, 0]}
+    - {id: cmp143, type: computation, at: [22, 19, 0]}
+    - {id: nav166, type: navigation, at: [23, 19, 0]}
+    - {id: pwr176, type: power, at: [24, 19, 0]}
+    - {id: cmp144, type: computation, at: [25, 19, 0]}
+    - {id: nav167, type: navigation, at: [26, 19, 0]}
+    - {id: ctl149, type: controller, at: [27, 19, 0]}
+    - {id: ctl150, type: controller, at: [28, 19, 0]}
+    - {id: ctl151, type: controller, at: [29, 19, 0]}
+    - {id: nav168, type: navigation, at: [30, 19, 0]}
+    - {id: pwr177, type: power, at: [31, 19, 0]}
+    - {id: nav169, type: navigation, at: [0, 20, 0]}
+    - {id: ctl152, type: controller, at: [1, 20, 0]}
+    - {id: cmp145, type: computation, at: [2, 20, 0]}
+    - {id: ctl153, type: controller, at: [3, 20, 0]}
+    - {id: ctl154, type: controller, at: [4, 20, 0]}
+    - {id: nav170, type: navigation, at: [5, 20, 0]}
+    - {id: pwr178, type: power, at: [6, 20, 0]}
+    - {id: nav171, type: navigation, at: [7, 20, 0]}
+    - {id: nav172, type: navigation, at: [8, 20, 0]}
+    - {id: cmp146, type: computation, at: [9, 20, 0]}
+    - {id: nav173, type: navigation, at: [10, 20, 0]}
+    - {id: ctl155, type: controller, at: [11, 20, 0]}
+    - {id: ctl156, type: controller, at: [12, 20, 0]}
+    - {id: pwr179, type: power, at: [13, 20, 0]}
+    - {id: nav174, type: navigation, at: [14, 20, 0]}
+    - {id: ctl157, type: controller, at: [15, 20, 0]}
+    - {id: cmp147, type: computation, at: [16, 20, 0]}
+    - {id: cmp148, type: computation, at: [17, 20, 0]}
+    - {id: ctl158, type: controller, at: [18, 20, 0]}
+    - {id: nav175, type: navigation, at: [19, 20, 0]}
+    - {id: pwr180, type: power, at: [20, 20, 0]}
+    - {id: cmp149, type: computation, at: [21, 20, 0]}
+    - {id: ctl159, type: controller, at: [22, 20, 0]}
+    - {id: ctl160, type: controller, at: [23, 20, 0]}
+    - {id: cmp150, type: computation, at: [24, 20, 0]}
+    - {id: pwr181, type: power, at: [25, 20, 0]}
+    - {id: pwr182, type: power, at: [26, 20, 0]}
+    - {id: pwr183, type: power, at: [27, 20, 0]}
+    - {id: nav176, type: navigation, at: [28, 20, 0]}
+    - {id: ctl161, type: controller, at: [29, 20, 0]}
+    - {id: ctl162, type: controller, at: [30, 20, 0]}
+    - {id: ctl163, type: controller, at: [31, 20, 0]}
+    - {id: ctl164, type: controller, at: [0, 21, 0]}
+    - {id: nav177, type: navigation, at: [1, 21, 0]}
+    - {id: nav178, type: navigation, at: [2, 21, 0]}
+    - {id: ctl165, type: controller, at: [3, 21, 0]}
+    - {id: ctl166, type: controller, at: [4, 21, 0]}
+    - {id: ctl167, type: controller, at: [5, 21, 0]}
+    - {id: cmp151, type: computation, at: [6, 21, 0]}
+    - {id: pwr184, type: power, at: [7, 21, 0]}
+    - {id: nav179, type: navigation, at: [8, 21, 0]}
+    - {id: nav180, type: navigation, at: [9, 21, 0]}
+    - {id: cmp152, type: computation, at: [10, 21, 0]}
+    - {id: cmp153, type: computation, at: [11, 21, 0]}
+    - {id: pwr185, type: power, at: [12, 21, 0]}
+    - {id: cmp154, type: computation, at: [13, 21, 0]}
+    - {id: pwr186, type: power, at: [14, 21, 0]}
+    - {id: cmp155, type: computation, at: [15, 21, 0]}
+    - {id: pwr187, type: power, at: [16, 21, 0]}
+    - {id: pwr188, type: power, at: [17, 21, 0]}
+    - {id: nav181, type: navigation, at: [18, 21, 0]}
+    - {id: ctl168, type: controller, at: [19, 21, 0]}
+    - {id: cmp156, type: computation, at: [20, 21, 0]}
+    - {id: pwr189, type: power, at: [21, 21, 0]}
+    - {id: ctl169, type: controller, at: [22, 21, 0]}
+    - {id: cmp157, type: computation, at: [23, 21, 0]}
+    - {id: cmp158, type: computation, at: [24, 21, 0]}
+    - {id: pwr190, type: power, at: [25, 21, 0]}
+    - {id: ctl170, type: controller, at: [26, 21, 0]}
+    - {id: pwr191, type: power, at: [27, 21, 0]}
+    - {id: ctl171, type: controller, at: [28, 21, 0]}
+    - {id: nav182, type: navigation, at: [29, 21, 0]}
+    - {id: nav183, type: navigation, at: [30, 21, 0]}
+    - {id: cmp159, type: computation, at: [31, 21, 0]}
+    - {id: pwr192, type: power, at: [0, 22, 0]}
+    - {id: pwr193, type: power, at: [1, 22, 0]}
+    - {id: nav184, type: navigation, at: [2, 22, 0]}
+    - {id: cmp160, type: computation, at: [3, 22, 0]}
+    - {id: nav185, type: navigation, at: [4, 22, 0]}
+    - {id: pwr194, type: power, at: [5, 22, 0]}
+    - {id: cmp161, type: computation, at: [6, 22, 0]}
+    - {id: pwr195, type: power, at: [7, 22, 0]}
+    - {id: nav186, type: navigation, at: [8, 22, 0]}
+    - {id: cmp162, type: computation, at: [9, 22, 0]}
+    - {id: pwr196, type: power, at: [10, 22, 0]}
+    - {id: ctl172, type: controller, at: [11, 22, 0]}
+    - {id: pwr197, type: power, at: [12, 22, 0]}
+    - {id: pwr198, type: power, at: [13, 22, 0]}
+    - {id: pwr199, type: power, at: [14, 22, 0]}
+    - {id: pwr200, type: power, at: [15, 22, 0]}
+    - {id: cmp163, type: computation, at: [16, 22, 0]}
+    - {id: pwr201, type: power, at: [17, 22, 0]}
+    - {id: ctl173, type: controller, at: [18, 22, 0]}
+    - {id: ctl174, type: controller, at: [19, 22, 0]}
+    - {id: nav187, type: navigation, at: [20, 22, 0]}
+    - {id: cmp164, type: computation, at: [21, 22, 0]}
+    - {id: cmp165, type: computation, at: [22, 22, 0]}
+    - {id: ctl175, type: controller, at: [23, 22, 0]}
+    - {id: pwr202, type: power, at: [24, 22, 0]}
+    - {id: cmp166, type: computation, at: [25, 22, 0]}
+    - {id: pwr203, type: power, at: [26, 22, 0]}
+    - {id: nav188, type: navigation, at: [27, 22, 0]}
+    - {id: nav189, type: navigation, at: [28, 22, 0]}
+    - {id: pwr204, type: power, at: [29, 22, 0]}
+    - {id: pwr205, type: power, at: [30, 22, 0]}
+    - {id: ctl176, type: controller, at: [31, 22, 0]}
+    - {id: nav190, type: navigation, at: [0, 23, 0]}
+    - {id: cmp167, type: computation, at: [1, 23, 0]}
+    - {id: cmp168, type: computation, at: [2, 23, 0]}
+    - {id: cmp169, type: computation, at: [3, 23, 0]}
+    - {id: pwr206, type: power, at: [4, 23, 0]}
+    - {id: nav191, type: navigation, at: [5, 23, 0]}
+    - {id: ctl177, type: controller, at: [6, 23, 0]}
+    - {id: pwr207, type: power, at: [7, 23, 0]}
+    - {id: nav192, type: navigation, at: [8, 23, 0]}
+    - {id: pwr208, type: power, at: [9, 23, 0]}
+    - {id: cmp170, type: computation, at: [10, 23, 0]}
+    - {id: ctl178, type: controller, at: [11, 23, 0]}
+    - {id: cmp171, type: computation, at: [12, 23, 0]}
+    - {id: pwr209, type: power, at: [13, 23, 0]}
+    - {id: ctl179, type: controller, at: [14, 23, 0]}
+    - {id: cmp172, type: computation, at: [15, 23, 0]}
+    - {id: nav193, type: navigation, at: [16, 23, 0]}
+    - {id: ctl180, type: controller, at: [17, 23, 0]}
+    - {id: nav194, type: navigation, at: [18, 23, 0]}
+    - {id: pwr210, type: power, at: [19, 23, 0]}
+    - {id: pwr211, type: power, at: [20, 23, 0]}
+    - {id: cmp173, type: computation, at: [21, 23, 0]}
+    - {id: nav195, type: navigation, at: [22, 23, 0]}
+    - {id: cmp174, type: computation, at: [23, 23, 0]}
+    - {id: pwr212, type: power, at: [24, 23, 0]}
+    - {id: pwr213, type: power, at: [25, 23, 0]}
+    - {id: ctl181, type: controller, at: [26, 23, 0]}
+    - {id: pwr214, type: power, at: [27, 23, 0]}
+    - {id: pwr215, type: power, at: [28, 23, 0]}
+    - {id: pwr216, type: power, at: [29, 23, 0]}
+    - {id: pwr217, type: power, at: [30, 23, 0]}
+    - {id: ctl182, type: controller, at: [31, 23, 0]}
+    - {id: pwr218, type: power, at: [0, 24, 0]}
+    - {id: ctl183, type: controller, at: [1, 24, 0]}
+    - {id: pwr219, type: power, at: [2, 24, 0]}
+    - {id: nav196, type: navigation, at: [3, 24, 0]}
+    - {id: ctl184, type: controller, at: [4, 24, 0]}
+    - {id: ctl185, type: controller, at: [5, 24, 0]}
+    - {id: ctl186, type: controller, at: [6, 24, 0]}
+    - {id: cmp175, type: computation, at: [7, 24, 0]}
+    - {id: cmp176, type: computation, at: [8, 24, 0]}
+    - {id: ctl187, type: controller, at: [9, 24, 0]}
+    - {id: cmp177, type: computation, at: [10, 24, 0]}
+    - {id: nav197, type: navigation, at: [11, 24, 0]}
+    - {id: nav198, type: navigation, at: [12, 24, 0]}
+    - {id: nav199, type: navigation, at: [13, 24, 0]}
+    - {id: ctl188, type: controller, at: [14, 24, 0]}
+    - {id: ctl189, type: controller, at: [15, 24, 0]}
+    - {id: pwr220, type: power, at: [16, 24, 0]}
+    - {id: nav200, type: navigation, at: [17, 24, 0]}
+    - {id: ctl190, type: controller, at: [18, 24, 0]}
+    - {id: ctl191, type: controller, at: [19, 24, 0]}
+    - {id: nav201, type: navigation, at: [20, 24, 0]}
+    - {id: pwr221, type: power, at: [21, 24, 0]}
+    - {id: pwr222, type: power, at: [22, 24, 0]}
+    - {id: nav202, type: navigation, at: [23, 24, 0]}
+    - {id: pwr223, type: power, at: [24, 24, 0]}
+    - {id: cmp178, type: computation, at: [25, 24, 0]}
+    - {id: nav203, type: navigation, at: [26, 24, 0]}
+    - {id: nav204, type: navigation, at: [27, 24, 0]}
+    - {id: ctl192, type: controller, at: [28, 24, 0]}
+    - {id: pwr224, type: power, at: [29, 24, 0]}
+    - {id: ctl193, type: controller, at: [30, 24, 0]}
+    - {id: cmp179, type: computation, at: [31, 24, 0]}
+    - {id: cmp180, type: computation, at: [0, 25, 0]}
+    - {id: cmp181, type: computation, at: [1, 25, 0]}
+    - {id: pwr225, type: power, at: [2, 25, 0]}
+    - {id: nav205, type: navigation, at: [3, 25, 0]}
+    - {id: ctl194, type: controller, at: [4, 25, 0]}
+    - {id: cmp182, type: computation, at: [5, 25, 0]}
+    - {id: cmp183, type: computation, at: [6, 25, 0]}
+    - {id: cmp184, type: computation, at: [7, 25, 0]}
+    - {id: pwr226, type: power, at: [8, 25, 0]}
+    - {id: nav206, type: navigation, at: [9, 25, 0]}
+    - {id: cmp185, type: computation, at: [10, 25, 0]}
+    - {id: nav207, type: navigation, at: [11, 25, 0]}
+    - {id: pwr227, type: power, at: [12, 25, 0]}
+    - {id: ctl195, type: controller, at: [13, 25, 0]}
+    - {id: cmp186, type: computation, at: [14, 25, 0]}
+    - {id: nav208, type: navigation, at: [15, 25, 0]}
+    - {id: nav209, type: navigation, at: [16, 25, 0]}
+    - {id: pwr228, type: power, at: [17, 25, 0]}
+    - {id: cmp187, type: computation, at: [18, 25, 0]}
+    - {id: ctl196, type: controller, at: [19, 25, 0]}
+    - {id: pwr229, type: power, at: [20, 25, 0]}
+    - {id: pwr230, type: power, at: [21, 25, 0]}
+    - {id: ctl197, type: controller, at: [22, 25, 0]}
+    - {id: ctl198, type: controller, at: [23, 25, 0]}
+    - {id: ctl199, type: controller, at: [24, 25, 0]}
+    - {id: nav210, type: navigation, at: [25, 25, 0]}
+    - {id: cmp188, type: computation, at: [26, 25, 0]}
+    - {id: nav211, type: navigation, at: [27, 25, 0]}
+    - {id: cmp189, type: computation, at: [28, 25, 0]}
+    - {id: cmp190, type: computation, at: [29, 25, 0]}
+    - {id: pwr231, type: power, at: [30, 25, 0]}
+    - {id: nav212, type: navigation, at: [31, 25, 0]}
+    - {id: ctl200, type: controller, at: [0, 26, 0]}
+    - {id: nav213, type: navigation, at: [1, 26, 0]}
+    - {id: ctl201, type: controller, at: [2, 26, 0]}
+    - {id: ctl202, type: controller, at: [3, 26, 0]}
+    - {id: pwr232, type: power, at: [4, 26, 0]}
+    - {id: ctl203, type: controller, at: [5, 26, 0]}
+    - {id: cmp191, type: computation, at: [6, 26, 0]}
+    - {id: nav214, type: navigation, at: [7, 26, 0]}
+    - {id: ctl204, type: controller, at: [8, 26, 0]}
+    - {id: ctl205, type: controller, at: [9, 26, 0]}
+    - {id: pwr233, type: power, at: [10, 26, 0]}
+    - {id: nav215, type: navigation, at: [11, 26, 0]}
+    - {id: pwr234, type: power, at: [12, 26, 0]}
+    - {id: ctl206, type: controller, at: [13, 26, 0]}
+    - {id: pwr235, type: power, at: [14, 26, 0]}
+    - {id: ctl207, type: controller, at: [15, 26, 0]}
+    - {id: cmp192, type: computation, at: [16, 26, 0]}
+    - {id: nav216, type: navigation, at: [17, 26, 0]}
+    - {id: cmp193, type: computation, at: [18, 26, 0]}
+    - {id: nav217, type: navigation, at: [19, 26, 0]}
+    - {id: pwr236, type: power, at: [20, 26, 0]}
+    - {id: nav218, type: navigation, at: [21, 26, 0]}
+    - {id: nav219, type: navigation, at: [22, 26, 0]}
+    - {id: cmp194, type: computation, at: [23, 26, 0]}
+    - {id: nav220, type: navigation, at: [24, 26, 0]}
+    - {id: ctl208, type: controller, at: [25, 26, 0]}
+    - {id: cmp195, type: computation, at: [26, 26, 0]}
+    - {id: nav221, type: navigation, at: [27, 26, 0]}
+    - {id: nav222, type: navigation, at: [28, 26, 0]}
+    - {id: pwr237, type: power, at: [29, 26, 0]}
+    - {id: nav223, type: navigation, at: [30, 26, 0]}
+    - {id: cmp196, type: computation, at: [31, 26, 0]}
+    - {id: cmp197, type: computation, at: [0, 27, 0]}
+    - {id: cmp198, type: computation, at: [1, 27, 0]}
+    - {id: cmp199, type: computation, at: [2, 27, 0]}
+    - {id: cmp200, type: computation, at: [3, 27, 0]}
+    - {id: pwr238, type: power, at: [4, 27, 0]}
+    - {id: pwr239, type: power, at: [5, 27, 0]}
+    - {id: ctl209, type: controller, at: [6, 27, 0]}
+    - {id: ctl210, type: controller, at: [7, 27, 0]}
+    - {id: nav224, type: navigation, at: [8, 27, 0]}
+    - {id: ctl211, type: controller, at: [9, 27, 0]}
+    - {id: cmp201, type: computation, at: [10, 27, 0]}
+    - {id: cmp202, type: computation, at: [11, 27, 0]}
+    - {id: nav225, type: navigation, at: [12, 27, 0]}
+    - {id: cmp203, type: computation, at: [13, 27, 0]}
+    - {id: pwr240, type: power, at: [14, 27, 0]}
+    - {id: ctl212, type: controller, at: [15, 27, 0]}
+    - {id: pwr241, type: power, at: [16, 27, 0]}
+    - {id: pwr242, type: power, at: [17, 27, 0]}
+    - {id: ctl213, type: controller, at: [18, 27, 0]}
+    - {id: cmp204, type: computation, at: [19, 27, 0]}
+    - {id: cmp205, type: computation, at: [20, 27, 0]}
+    - {id: pwr243, type: power, at: [21, 27, 0]}
+    - {id: ctl214, type: controller, at: [22, 27, 0]}
+    - {id: nav226, type: navigation, at: [23, 27, 0]}
+    - {id: ctl215, type: controller, at: [24, 27, 0]}
+    - {id: ctl216, type: controller, at: [25, 27, 0]}
+    - {id: nav227, type: navigation, at: [26, 27, 0]}
+    - {id: pwr244, type: power, at: [27, 27, 0]}
+    - {id: pwr245, type: power, at: [28, 27, 0]}
+    - {id: nav228, type: navigation, at: [29, 27, 0]}
+    - {id: cmp206, type: computation, at: [30, 27, 0]}
+    - {id: cmp207, type: computation, at: [31, 27, 0]}
+    - {id: pwr246, type: power, at: [0, 28, 0]}
+    - {id: nav229, type: navigation, at: [1, 28, 0]}
+    - {id: nav230, type: navigation, at: [2, 28, 0]}
+    - {id: ctl217, type: controller, at: [3, 28, 0]}
+    - {id: nav231, type: navigation, at: [4, 28, 0]}
+    - {id: nav232, type: navigation, at: [5, 28, 0]}
+    - {id: nav233, type: navigation, at: [6, 28, 0]}
+    - {id: pwr247, type: power, at: [7, 28, 0]}
+    - {id: nav234, type: navigation, at: [8, 28, 0]}
+    - {id: nav235, type: navigation, at: [9, 28, 0]}
+    - {id: pwr248, type: power, at: [10, 28, 0]}
+    - {id: nav236, type: navigation, at: [11, 28, 0]}
+    - {id: ctl218, type: controller, at: [12, 28, 0]}
+    - {id: cmp208, type: computation, at: [13, 28, 0]}
+    - {id: cmp209, type: computation, at: [14, 28, 0]}
+    - {id: nav237, type: navigation, at: [15, 28, 0]}
+    - {id: pwr249, type: power, at: [16, 28, 0]}
+    - {id: pwr250, type: power, at: [17, 28, 0]}
+    - {id: ctl219, type: controller, at: [18, 28, 0]}
+    - {id: ctl220, type: controller, at: [19, 28, 0]}
+    - {id: ctl221, type: controller, at: [20, 28, 0]}
+    - {id: nav238, type: navigation, at: [21, 28, 0]}
+    - {id: nav239, type: navigation, at: [22, 28, 0]}
+    - {id: nav240, type: navigation, at: [23, 28, 0]}
+    - {id: pwr251, type: power, at: [24, 28, 0]}
+    - {id: nav241, type: navigation, at: [25, 28, 0]}
+    - {id: ctl222, type: controller, at: [26, 28, 0]}
+    - {id: ctl223, type: controller, at: [27, 28, 0]}
+    - {id: nav242, type: navigation, at: [28, 28, 0]}
+    - {id: pwr252, type: power, at: [29, 28, 0]}
+    - {id: pwr253, type: power, at: [30, 28, 0]}
+    - {id: ctl224, type: controller, at: [31, 28, 0]}
+    - {id: ctl225, type: controller, at: [0, 29, 0]}
+    - {id: pwr254, type: power, at: [1, 29, 0]}
+    - {id: pwr255, type: power, at: [2, 29, 0]}
+    - {id: pwr256, type: power, at: [3, 29, 0]}
+    - {id: ctl226, type: controller, at: [4, 29, 0]}
+    - {id: cmp210, type: computation, at: [5, 29, 0]}
+    - {id: nav243, type: navigation, at: [6, 29, 0]}
+    - {id: cmp211, type: computation, at: [7, 29, 0]}
+    - {id: nav244, type: navigation, at: [8, 29, 0]}
+    - {id: pwr257, type: power, at: [9, 29, 0]}
+    - {id: pwr258, type: power, at: [10, 29, 0]}
+    - {id: pwr259, type: power, at: [11, 29, 0]}
+    - {id: cmp212, type: computation, at: [12, 29, 0]}
+    - {id: ctl227, type: controller, at: [13, 29, 0]}
+    - {id: nav245, type: navigation, at: [14, 29, 0]}
+    - {id: nav246, type: navigation, at: [15, 29, 0]}
+    - {id: pwr260, type: power, at: [16, 29, 0]}
+    - {id: pwr261, type: power, at: [17, 29, 0]}
+    - {id: nav247, type: navigation, at: [18, 29, 0]}
+    - {id: pwr262, type: power, at: [19, 29, 0]}
+    - {id: ctl228, type: controller, at: [20, 29, 0]}
+    - {id: ctl229, type: controller, at: [21, 29, 0]}
+    - {id: nav248, type: navigation, at: [22, 29, 0]}
+    - {id: nav249, type: navigation, at: [23, 29, 0]}
+    - {id: cmp213, type: computation, at: [24, 29, 0]}
+    - {id: ctl230, type: controller, at: [25, 29, 0]}
+    - {id: pwr263, type: power, at: [26, 29, 0]}
+    - {id: nav250, type: navigation, at: [27, 29, 0]}
+    - {id: pwr264, type: power, at: [28, 29, 0]}
+    - {id: cmp214, type: computation, at: [29, 29, 0]}
+    - {id: ctl231, type: controller, at: [30, 29, 0]}
+    - {id: pwr265, type: power, at: [31, 29, 0]}
+    - {id: pwr266, type: power, at: [0, 30, 0]}
+    - {id: ctl232, type: controller, at: [1, 30, 0]}
+    - {id: ctl233, type: controller, at: [2, 30, 0]}
+    - {id: ctl234, type: controller, at: [3, 30, 0]}
+    - {id: ctl235, type: controller, at: [4, 30, 0]}
+    - {id: cmp215, type: computation, at: [5, 30, 0]}
+    - {id: ctl236, type: controller, at: [6, 30, 0]}
+    - {id: pwr267, type: power, at: [7, 30, 0]}
+    - {id: cmp216, type: computation, at: [8, 30, 0]}
+    - {id: ctl237, type: controller, at: [9, 30, 0]}
+    - {id: ctl238, type: controller, at: [10, 30, 0]}
+    - {id: cmp217, type: computation, at: [11, 30, 0]}
+    - {id: pwr268, type: power, at: [12, 30, 0]}
+    - {id: ctl239, type: controller, at: [13, 30, 0]}
+    - {id: ctl240, type: controller, at: [14, 30, 0]}
+    - {id: nav251, type: navigation, at: [15, 30, 0]}
+    - {id: pwr269, type: power, at: [16, 30, 0]}
+    - {id: pwr270, type: power, at: [17, 30, 0]}
+    - {id: cmp218, type: computation, at: [18, 30, 0]}
+    - {id: ctl241, type: controller, at: [19, 30, 0]}
+    - {id: cmp219, type: computation, at: [20, 30, 0]}
+    - {id: ctl242, type: controller, at: [21, 30, 0]}
+    - {id: cmp220, type: computation, at: [22, 30, 0]}
+    - {id: cmp221, type: computation, at: [23, 30, 0]}
+    - {id: pwr271, type: power, at: [24, 30, 0]}
+    - {id: nav252, type: navigation, at: [25, 30, 0]}
+    - {id: ctl243, type: controller, at: [26, 30, 0]}
+    - {id: pwr272, type: power, at: [27, 30, 0]}
+    - {id: cmp222, type: computation, at: [28, 30, 0]}
+    - {id: nav253, type: navigation, at: [29, 30, 0]}
+    - {id: pwr273, type: power, at: [30, 30, 0]}
+    - {id: pwr274, type: power, at: [31, 30, 0]}
+    - {id: nav254, type: navigation, at: [0, 31, 0]}
+    - {id: nav255, type: navigation, at: [1, 31, 0]}
+    - {id: ctl244, type: controller, at: [2, 31, 0]}
+    - {id: ctl245, type: controller, at: [3, 31, 0]}
+    - {id: ctl246, type: controller, at: [4, 31, 0]}
+    - {id: cmp223, type: computation, at: [5, 31, 0]}
+    - {id: pwr275, type: power, at: [6, 31, 0]}
+    - {id: nav256, type: navigation, at: [7, 31, 0]}
+    - {id: pwr276, type: power, at: [8, 31, 0]}
+    - {id: ctl247, type: controller, at: [9, 31, 0]}
+    - {id: pwr277, type: power, at: [10, 31, 0]}
+    - {id: pwr278, type: power, at: [11, 31, 0]}
+    - {id: cmp224, type: computation, at: [12, 31, 0]}
+    - {id: pwr279, type: power, at: [13, 31, 0]}
+    - {id: nav257, type: navigation, at: [14, 31, 0]}
+    - {id: pwr280, type: power, at: [15, 31, 0]}
+    - {id: pwr281, type: power, at: [16, 31, 0]}
+    - {id: cmp225, type: computation, at: [17, 31, 0]}
+    - {id: nav258, type: navigation, at: [18, 31, 0]}
+    - {id: cmp226, type: computation, at: [19, 31, 0]}
+    - {id: cmp227, type: computation, at: [20, 31, 0]}
+    - {id: cmp228, type: computation, at: [21, 31, 0]}
+    - {id: nav259, type: navigation, at: [22, 31, 0]}
+    - {id: nav260, type: navigation, at: [23, 31, 0]}
+    - {id: nav261, type: navigation, at: [24, 31, 0]}
+    - {id: nav262, type: navigation, at: [25, 31, 0]}
+    - {id: pwr282, type: power, at: [26, 31, 0]}
+    - {id: nav263, type: navigation, at: [27, 31, 0]}
+    - {id: pwr283, type: power, at: [28, 31, 0]}
+    - {id: pwr284, type: power, at: [29, 31, 0]}
+    - {id: pwr285, type: power, at: [30, 31, 0]}
+    - {id: cmp229, type: computation, at: [31, 31, 0]}
+  arm: [{cell: ctl001, face: +z}, {cell: pwr002, face: +z}]
+expected:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {type: power, at: [0, 0, 0]}
+    - {type: power, at: [1, 0, 0]}
+    - {type: computation, at: [2, 0, 0]}
+    - {type: power, at: [3, 0, 0]}
+    - {type: computation, at: [4, 0, 0]}
+    - {type: power, at: [5, 0, 0]}
+    - {type: power, at: [6, 0, 0]}
+    - {type: computation, at: [7, 0, 0]}
+    - {type: power, at: [8, 0, 0]}
+    - {type: controller, at: [9, 0, 0]}
+    - {type: computation, at: [10, 0, 0]}
+    - {type: navigation, at: [11, 0, 0]}
+    - {type: controller, at: [12, 0, 0]}
+    - {type: computation, at: [13, 0, 0]}
+    - {type: computation, at: [14, 0, 0]}
+    - {type: navigation, at: [15, 0, 0]}
+    - {type: computation, at: [0, 1, 0]}
+    - {type: controller, at: [1, 1, 0]}
+    - {type: computation, at: [2, 1, 0]}
+    - {type: power, at: [3, 1, 0]}
+    - {type: navigation, at: [4, 1, 0]}
+    - {type: controller, at: [5, 1, 0]}
+    - {type: power, at: [6, 1, 0]}
+    - {type: controller, at: [7, 1, 0]}
+    - {type: controller, at: [8, 1, 0]}
+    - {type: power, at: [9, 1, 0]}
+    - {type: navigation, at: [10, 1, 0]}
+    - {type: controller, at: [11, 1, 0]}
+    - {type: navigation, at: [12, 1, 0]}
+    - {type: navigation, at: [13, 1, 0]}
+    - {type: computation, at: [14, 1, 0]}
+    - {type: computation, at: [15, 1, 0]}
+    - {type: power, at: [0, 2, 0]}
+    - {type: power, at: [1, 2, 0]}
+    - {type: computation, at: [2, 2, 0]}
+    - {type: controller, at: [3, 2, 0]}
+    - {type: controller, at: [4, 2, 0]}
+    - {type: controller, at: [5, 2, 0]}
+    - {type: navigation, at: [6, 2, 0]}
+    - {type: computation, at: [7, 2, 0]}
+    - {type: controller, at: [8, 2, 0]}
+    - {type: power, at: [9, 2, 0]}
+    - {type: power, at: [10, 2, 0]}
+    - {type: computation, at: [11, 2, 0]}
+    - {type: power, at: [12, 2, 0]}
+    - {type: computation, at: [13, 2, 0]}
+    - {type: controller, at: [14, 2, 0]}
+    - {type: power, at: [15, 2, 0]}
+    - {type: power, at: [0, 3, 0]}
+    - {type: controller, at: [1, 3, 0]}
+    - {type: computation, at: [2, 3, 0]}
+    - {type: power, at: [3, 3, 0]}
+    - {type: navigation, at: [4, 3, 0]}
+    - {type: power, at: [5, 3, 0]}
+    - {type: navigation, at: [6, 3, 0]}
+    - {type: power, at: [7, 3, 0]}
+    - {type: navigation, at: [8, 3, 0]}
+    - {type: controller, at: [9, 3, 0]}
+    - {type: power, at: [10, 3, 0]}
+    - {type: controller, at: [11, 3, 0]}
+    - {type: controller, at: [12, 3, 0]}
+    - {type: controller, at: [13, 3, 0]}
+    - {type: computation, at: [14, 3, 0]}
+    - {type: controller, at: [15, 3, 0]}
+    - {type: navigation, at: [0, 4, 0]}
+    - {type: controller, at: [1, 4, 0]}
+    - {type: computation, at: [2, 4, 0]}
+    - {type: navigation, at: [3, 4, 0]}
+    - {type: controller, at: [4, 4, 0]}
+    - {type: power, at: [5, 4, 0]}
+    - {type: computation, at: [6, 4, 0]}
+    - {type: navigation, at: [7, 4, 0]}
+    - {type: controller, at: [8, 4, 0]}
+    - {type: controller, at: [9, 4, 0]}
+    - {type: power, at: [10, 4, 0]}
+    - {type: navigation, at: [11, 4, 0]}
+    - {type: navigation, at: [12, 4, 0]}
+    - {type: computation, at: [13, 4, 0]}
+    - {type: navigation, at: [14, 4, 0]}
+    - {type: navigation, at: [15, 4, 0]}
+    - {type: navigation, at: [0, 5, 0]}
+    - {type: navigation, at: [1, 5, 0]}
+    - {type: power, at: [2, 5, 0]}
+    - {type: navigation, at: [3, 5, 0]}
+    - {type: controller, at: [4, 5, 0]}
+    - {type: controller, at: [5, 5, 0]}
+    - {type: power, at: [6, 5, 0]}
+    - {type: computation, at: [7, 5, 0]}
+    - {type: navigation, at: [8, 5, 0]}
+    - {type: computation, at: [9, 5, 0]}
+    - {type: navigation, at: [10, 5, 0]}
+    - {type: power, at: [11, 5, 0]}
+    - {type: controller, at: [12, 5, 0]}
+    - {type: power, at: [13, 5, 0]}
+    - {type: navigation, at: [14, 5, 0]}
+    - {type: controller, at: [15, 5, 0]}
+    - {type: navigation, at: [0, 6, 0]}
+    - {type: controller, at: [1, 6, 0]}
+    - {type: controller, at: [2, 6, 0]}
+    - {type: computation, at: [3, 6, 0]}
+    - {type: controller, at: [4, 6, 0]}
+    - {type: computation, at: [5, 6, 0]}
+    - {type: controller, at: [6, 6, 0]}
+    - {type: power, at: [7, 6, 0]}
+    - {type: computation, at: [8, 6, 0]}
+    - {type: navigation, at: [9, 6, 0]}
+    - {type: controller, at: [10, 6, 0]}
+    - {type: power, at: [11, 6, 0]}
+    - {type: controller, at: [12, 6, 0]}
+    - {type: power, at: [13, 6, 0]}
+    - {type: power, at: [14, 6, 0]}
+    - {type: controller, at: [15, 6, 0]}
+    - {type: power, at: [0, 7, 0]}
+    - {type: navigation, at: [1, 7, 0]}
+    - {type: power, at: [2, 7, 0]}
+    - {type: controller, at: [3, 7, 0]}
+    - {type: power, at: [4, 7, 0]}
+    - {type: power, at: [5, 7, 0]}
+    - {type: navigation, at: [6, 7, 0]}
+    - {type: navigation, at: [7, 7, 0]}
+    - {type: power, at: [8, 7, 0]}
+    - {type: power, at: [9, 7, 0]}
+    - {type: navigation, at: [10, 7, 0]}
+    - {type: navigation, at: [11, 7, 0]}
+    - {type: power, at: [12, 7, 0]}
+    - {type: navigation, at: [13, 7, 0]}
+    - {type: controller, at: [14, 7, 0]}
+    - {type: controller, at: [15, 7, 0]}
+    - {type: computation, at: [0, 0, 1]}
+    - {type: power, at: [1, 0, 1]}
+    - {type: controller, at: [2, 0, 1]}
+    - {type: computation, at: [3, 0, 1]}
+    - {type: computation, at: [4, 0, 1]}
+    - {type: power, at: [5, 0, 1]}
+    - {type: power, at: [6, 0, 1]}
+    - {type: navigation, at: [7, 0, 1]}
+    - {type: computation, at: [8, 0, 1]}
+    - {type: computation, at: [9, 0, 1]}
+    - {type: power, at: [10, 0, 1]}
+    - {type: computation, at: [11, 0, 1]}
+    - {type: navigation, at: [12, 0, 1]}
+    - {type: controller, at: [13, 0, 1]}
+    - {type: computation, at: [14, 0, 1]}
+    - {type: computation, at: [15, 0, 1]}
+    - {type: controller, at: [0, 1, 1]}
+    - {type: computation, at: [1, 1, 1]}
+    - {type: navigation, at: [2, 1, 1]}
+    - {type: power, at: [3, 1, 1]}
+    - {type: power, at: [4, 1, 1]}
+    - {type: power, at: [5, 1, 1]}
+    - {type: navigation, at: [6, 1, 1]}
+    - {type: navigation, at: [7, 1, 1]}
+    - {type: power, at: [8, 1, 1]}
+    - {type: power, at: [9, 1, 1]}
+    - {type: controller, at: [10, 1, 1]}
+    - {type: power, at: [11, 1, 1]}
+    - {type: computation, at: [12, 1, 1]}
+    - {type: controller, at: [13, 1, 1]}
+    - {type: navigation, at: [14, 1, 1]}
+    - {type: computation, at: [15, 1, 1]}
+    - {type: controller, at: [0, 2, 1]}
+    - {type: computation, at: [1, 2, 1]}
+    - {type: power, at: [2, 2, 1]}
+    - {type: controller, at: [3, 2, 1]}
+    - {type: power, at: [4, 2, 1]}
+    - {type: navigation, at: [5, 2, 1]}
+    - {type: controller, at: [6, 2, 1]}
+    - {type: navigation, at: [7, 2, 1]}
+    - {type: computation, at: [8, 2, 1]}
+    - {type: power, at: [9, 2, 1]}
+    - {type: navigation, at: [10, 2, 1]}
+    - {type: power, at: [11, 2, 1]}
+    - {type: navigation, at: [12, 2, 1]}
+    - {type: computation, at: [13, 2, 1]}
+    - {type: navigation, at: [14, 2, 1]}
+    - {type: navigation, at: [15, 2, 1]}
+    - {type: power, at: [0, 3, 1]}
+    - {type: navigation, at: [1, 3, 1]}
+    - {type: power, at: [2, 3, 1]}
+    - {type: computation, at: [3, 3, 1]}
+    - {type: navigation, at: [4, 3, 1]}
+    - {type: power, at: [5, 3, 1]}
+    - {type: controller, at: [6, 3, 1]}
+    - {type: controller, at: [7, 3, 1]}
+    - {type: controller, at: [8, 3, 1]}
+    - {type: navigation, at: [9, 3, 1]}
+    - {type: controller, at: [10, 3, 1]}
+    - {type: computation, at: [11, 3, 1]}
+    - {type: power, at: [12, 3, 1]}
+    - {type: navigation, at: [13, 3, 1]}
+    - {type: controller, at: [14, 3, 1]}
+    - {type: power, at: [15, 3, 1]}
+    - {type: power, at: [0, 4, 1]}
+    - {type: computation, at: [1, 4, 1]}
+    - {type: controller, at: [2, 4, 1]}
+    - {type: computation, at: [3, 4, 1]}
+    - {type: navigation, at: [4, 4, 1]}
+    - {type: navigation, at: [5, 4, 1]}
+    - {type: controller, at: [6, 4, 1]}
+    - {type: controller, at: [7, 4, 1]}
+    - {type: navigation, at: [8, 4, 1]}
+    - {type: navigation, at: [9, 4, 1]}
+    - {type: computation, at: [10, 4, 1]}
+    - {type: power, at: [11, 4, 1]}
+    - {type: controller, at: [12, 4, 1]}
+    - {type: computation, at: [13, 4, 1]}
+    - {type: controller, at: [14, 4, 1]}
+    - {type: power, at: [15, 4, 1]}
+    - {type: controller, at: [0, 5, 1]}
+    - {type: computation, at: [1, 5, 1]}
+    - {type: computation, at: [2, 5, 1]}
+    - {type: computation, at: [3, 5, 1]}
+    - {type: controller, at: [4, 5, 1]}
+    - {type: controller, at: [5, 5, 1]}
+    - {type: controller, at: [6, 5, 1]}
+    - {type: computation, at: [7, 5, 1]}
+    - {type: controller, at: [8, 5, 1]}
+    - {type: power, at: [9, 5, 1]}
+    - {type: power, at: [10, 5, 1]}
+    - {type: computation, at: [11, 5, 1]}
+    - {type: power, at: [12, 5, 1]}
+    - {type: controller, at: [13, 5, 1]}
+    - {type: navigation, at: [14, 5, 1]}
+    - {type: computation, at: [15, 5, 1]}
+    - {type: computation, at: [0, 6, 1]}
+    - {type: controller, at: [1, 6, 1]}
+    - {type: power, at: [2, 6, 1]}
+    - {type: computation, at: [3, 6, 1]}
+    - {type: power, at: [4, 6, 1]}
+    - {type: computation, at: [5, 6, 1]}
+    - {type: navigation, at: [6, 6, 1]}
+    - {type: computation, at: [7, 6, 1]}
+    - {type: power, at: [8, 6, 1]}
+    - {type: navigation, at: [9, 6, 1]}
+    - {type: power, at: [10, 6, 1]}
+    - {type: power, at: [11, 6, 1]}
+    - {type: power, at: [12, 6, 1]}
+    - {type: navigation, at: [13, 6, 1]}
+    - {type: computation, at: [14, 6, 1]}
+    - {type: controller, at: [15, 6, 1]}
+    - {type: computation, at: [0, 7, 1]}
+    - {type: power, at: [1, 7, 1]}
+    - {type: power, at: [2, 7, 1]}
+    - {type: computation, at: [3, 7, 1]}
+    - {type: power, at: [4, 7, 1]}
+    - {type: power, at: [5, 7, 1]}
+    - {type: power, at: [6, 7, 1]}
+    - {type: controller, at: [7, 7, 1]}
+    - {type: navigation, at: [8, 7, 1]}
+    - {type: controller, at: [9, 7, 1]}
+    - {type: navigation, at: [10, 7, 1]}
+    - {type: controller, at: [11, 7, 1]}
+    - {type: power, at: [12, 7, 1]}
+    - {type: computation, at: [13, 7, 1]}
+    - {type: navigation, at: [14, 7, 1]}
+    - {type: power, at: [15, 7, 1]}
+    - {type: power, at: [0, 0, 2]}
+    - {type: computation, at: [1, 0, 2]}
+    - {type: controller, at: [2, 0, 2]}
+    - {type: computation, at: [3, 0, 2]}
+    - {type: controller, at: [4, 0, 2]}
+    - {type: navigation, at: [5, 0, 2]}
+    - {type: power, at: [6, 0, 2]}
+    - {type: power, at: [7, 0, 2]}
+    - {type: navigation, at: [8, 0, 2]}
+    - {type: computation, at: [9, 0, 2]}
+    - {type: navigation, at: [10, 0, 2]}
+    - {type: navigation, at: [11, 0, 2]}
+    - {type: controller, at: [12, 0, 2]}
+    - {type: power, at: [13, 0, 2]}
+    - {type: navigation, at: [14, 0, 2]}
+    - {type: controller, at: [15, 0, 2]}
+    - {type: navigation, at: [0, 1, 2]}
+    - {type: power, at: [1, 1, 2]}
+    - {type: computation, at: [2, 1, 2]}
+    - {type: navigation, at: [3, 1, 2]}
+    - {type: power, at: [4, 1, 2]}
+    - {type: power, at: [5, 1, 2]}
+    - {type: controller, at: [6, 1, 2]}
+    - {type: controller, at: [7, 1, 2]}
+    - {type: controller, at: [8, 1, 2]}
+    - {type: power, at: [9, 1, 2]}
+    - {type: controller, at: [10, 1, 2]}
+    - {type: controller, at: [11, 1, 2]}
+    - {type: power, at: [12, 1, 2]}
+    - {type: navigation, at: [13, 1, 2]}
+    - {type: controller, at: [14, 1, 2]}
+    - {type: navigation, at: [15, 1, 2]}
+    - {type: navigation, at: [0, 2, 2]}
+    - {type: navigation, at: [1, 2, 2]}
+    - {type: navigation, at: [2, 2, 2]}
+    - {type: power, at: [3, 2, 2]}
+    - {type: computation, at: [4, 2, 2]}
+    - {type: controller, at: [5, 2, 2]}
+    - {type: power, at: [6, 2, 2]}
+    - {type: navigation, at: [7, 2, 2]}
+    - {type: power, at: [8, 2, 2]}
+    - {type: computation, at: [9, 2, 2]}
+    - {type: controller, at: [10, 2, 2]}
+    - {type: navigation, at: [11, 2, 2]}
+    - {type: computation, at: [12, 2, 2]}
+    - {type: power, at: [13, 2, 2]}
+    - {type: navigation, at: [14, 2, 2]}
+    - {type: power, at: [15, 2, 2]}
+    - {type: navigation, at: [0, 3, 2]}
+    - {type: power, at: [1, 3, 2]}
+    - {type: power, at: [2, 3, 2]}
+    - {type: computation, at: [3, 3, 2]}
+    - {type: navigation, at: [4, 3, 2]}
+    - {type: controller, at: [5, 3, 2]}
+    - {type: controller, at: [6, 3, 2]}
+    - {type: power, at: [7, 3, 2]}
+    - {type: navigation, at: [8, 3, 2]}
+    - {type: controller, at: [9, 3, 2]}
+    - {type: controller, at: [10, 3, 2]}
+    - {type: computation, at: [11, 3, 2]}
+    - {type: power, at: [12, 3, 2]}
+    - {type: power, at: [13, 3, 2]}
+    - {type: controller, at: [14, 3, 2]}
+    - {type: navigation, at: [15, 3, 2]}
+    - {type: controller, at: [0, 4, 2]}
+    - {type: power, at: [1, 4, 2]}
+    - {type: controller, at: [2, 4, 2]}
+    - {type: computation, at: [3, 4, 2]}
+    - {type: navigation, at: [4, 4, 2]}
+    - {type: controller, at: [5, 4, 2]}
+    - {type: navigation, at: [6, 4, 2]}
+    - {type: navigation, at: [7, 4, 2]}
+    - {type: controller, at: [8, 4, 2]}
+    - {type: power, at: [9, 4, 2]}
+    - {type: controller, at: [10, 4, 2]}
+    - {type: computation, at: [11, 4, 2]}
+    - {type: power, at: [12, 4, 2]}
+    - {type: power, at: [13, 4, 2]}
+    - {type: controller, at: [14, 4, 2]}
+    - {type: navigation, at: [15, 4, 2]}
+    - {type: computation, at: [0, 5, 2]}
+    - {type: controller, at: [1, 5, 2]}
+    - {type: power, at: [2, 5, 2]}
+    - {type: power, at: [3, 5, 2]}
+    - {type: navigation, at: [4, 5, 2]}
+    - {type: controller, at: [5, 5, 2]}
+    - {type: power, at: [6, 5, 2]}
+    - {type: power, at: [7, 5, 2]}
+    - {type: controller, at: [8, 5, 2]}
+    - {type: navigation, at: [9, 5, 2]}
+    - {type: navigation, at: [10, 5, 2]}
+    - {type: controller, at: [11, 5, 2]}
+    - {type: computation, at: [12, 5, 2]}
+    - {type: navigation, at: [13, 5, 2]}
+    - {type: computation, at: [14, 5, 2]}
+    - {type: power, at: [15, 5, 2]}
+    - {type: navigation, at: [0, 6, 2]}
+    - {type: power, at: [1, 6, 2]}
+    - {type: computation, at: [2, 6, 2]}
+    - {type: controller, at: [3, 6, 2]}
+    - {type: controller, at: [4, 6, 2]}
+    - {type: navigation, at: [5, 6, 2]}
+    - {type: power, at: [6, 6, 2]}
+    - {type: power, at: [7, 6, 2]}
+    - {type: controller, at: [8, 6, 2]}
+    - {type: computation, at: [9, 6, 2]}
+    - {type: power, at: [10, 6, 2]}
+    - {type: computation, at: [11, 6, 2]}
+    - {type: computation, at: [12, 6, 2]}
+    - {type: controller, at: [13, 6, 2]}
+    - {type: computation, at: [14, 6, 2]}
+    - {type: power, at: [15, 6, 2]}
+    - {type: computation, at: [0, 7, 2]}
+    - {type: computation, at: [1, 7, 2]}
+    - {type: computation, at: [2, 7, 2]}
+    - {type: navigation, at: [3, 7, 2]}
+    - {type: navigation, at: [4, 7, 2]}
+    - {type: controller, at: [5, 7, 2]}
+    - {type: navigation, at: [6, 7, 2]}
+    - {type: controller, at: [7, 7, 2]}
+    - {type: computation, at: [8, 7, 2]}
+    - {type: navigation, at: [9, 7, 2]}
+    - {type: power, at: [10, 7, 2]}
+    - {type: navigation, at: [11, 7, 2]}
+    - {type: power, at: [12, 7, 2]}
+    - {type: computation, at: [13, 7, 2]}
+    - {type: computation, at: [14, 7, 2]}
+    - {type: power, at: [15, 7, 2]}
+    - {type: power, at: [0, 0, 3]}
+    - {type: controller, at: [1, 0, 3]}
+    - {type: computation, at: [2, 0, 3]}
+    - {type: power, at: [3, 0, 3]}
+    - {type: power, at: [4, 0, 3]}
+    - {type: navigation, at: [5, 0, 3]}
+    - {type: computation, at: [6, 0, 3]}
+    - {type: computation, at: [7, 0, 3]}
+    - {type: navigation, at: [8, 0, 3]}
+    - {type: power, at: [9, 0, 3]}
+    - {type: computation, at: [10, 0, 3]}
+    - {type: controller, at: [11, 0, 3]}
+    - {type: navigation, at: [12, 0, 3]}
+    - {type: navigation, at: [13, 0, 3]}
+    - {type: power, at: [14, 0, 3]}
+    - {type: navigation, at: [15, 0, 3]}
+    - {type: navigation, at: [0, 1, 3]}
+    - {type: navigation, at: [1, 1, 3]}
+    - {type: navigation, at: [2, 1, 3]}
+    - {type: controller, at: [3, 1, 3]}
+    - {type: navigation, at: [4, 1, 3]}
+    - {type: computation, at: [5, 1, 3]}
+    - {type: power, at: [6, 1, 3]}
+    - {type: computation, at: [7, 1, 3]}
+    - {type: controller, at: [8, 1, 3]}
+    - {type: controller, at: [9, 1, 3]}
+    - {type: computation, at: [10, 1, 3]}
+    - {type: power, at: [11, 1, 3]}
+    - {type: computation, at: [12, 1, 3]}
+    - {type: power, at: [13, 1, 3]}
+    - {type: controller, at: [14, 1, 3]}
+    - {type: controller, at: [15, 1, 3]}
+    - {type: power, at: [0, 2, 3]}
+    - {type: controller, at: [1, 2, 3]}
+    - {type: computation, at: [2, 2, 3]}
+    - {type: navigation, at: [3, 2, 3]}
+    - {type: power, at: [4, 2, 3]}
+    - {type: navigation, at: [5, 2, 3]}
+    - {type: power, at: [6, 2, 3]}
+    - {type: computation, at: [7, 2, 3]}
+    - {type: computation, at: [8, 2, 3]}
+    - {type: computation, at: [9, 2, 3]}
+    - {type: controller, at: [10, 2, 3]}
+    - {type: navigation, at: [11, 2, 3]}
+    - {type: power, at: [12, 2, 3]}
+    - {type: power, at: [13, 2, 3]}
+    - {type: computation, at: [14, 2, 3]}
+    - {type: power, at: [15, 2, 3]}
+    - {type: power, at: [0, 3, 3]}
+    - {type: controller, at: [1, 3, 3]}
+    - {type: power, at: [2, 3, 3]}
+    - {type: controller, at: [3, 3, 3]}
+    - {type: computation, at: [4, 3, 3]}
+    - {type: navigation, at: [5, 3, 3]}
+    - {type: navigation, at: [6, 3, 3]}
+    - {type: controller, at: [7, 3, 3]}
+    - {type: controller, at: [8, 3, 3]}
+    - {type: controller, at: [9, 3, 3]}
+    - {type: navigation, at: [10, 3, 3]}
+    - {type: computation, at: [11, 3, 3]}
+    - {type: controller, at: [12, 3, 3]}
+    - {type: navigation, at: [13, 3, 3]}
+    - {type: computation, at: [14, 3, 3]}
+    - {type: computation, at: [15, 3, 3]}
+    - {type: controller, at: [0, 4, 3]}
+    - {type: controller, at: [1, 4, 3]}
+    - {type: navigation, at: [2, 4, 3]}
+    - {type: power, at: [3, 4, 3]}
+    - {type: computation, at: [4, 4, 3]}
+    - {type: navigation, at: [5, 4, 3]}
+    - {type: controller, at: [6, 4, 3]}
+    - {type: navigation, at: [7, 4, 3]}
+    - {type: computation, at: [8, 4, 3]}
+    - {type: navigation, at: [9, 4, 3]}
+    - {type: controller, at: [10, 4, 3]}
+    - {type: power, at: [11, 4, 3]}
+    - {type: power, at: [12, 4, 3]}
+    - {type: computation, at: [13, 4, 3]}
+    - {type: computation, at: [14, 4, 3]}
+    - {type: controller, at: [15, 4, 3]}
+    - {type: controller, at: [0, 5, 3]}
+    - {type: controller, at: [1, 5, 3]}
+    - {type: navigation, at: [2, 5, 3]}
+    - {type: navigation, at: [3, 5, 3]}
+    - {type: computation, at: [4, 5, 3]}
+    - {type: controller, at: [5, 5, 3]}
+    - {type: navigation, at: [6, 5, 3]}
+    - {type: controller, at: [7, 5, 3]}
+    - {type: computation, at: [8, 5, 3]}
+    - {type: computation, at: [9, 5, 3]}
+    - {type: controller, at: [10, 5, 3]}
+    - {type: controller, at: [11, 5, 3]}
+    - {type: navigation, at: [12, 5, 3]}
+    - {type: power, at: [13, 5, 3]}
+    - {type: controller, at: [14, 5, 3]}
+    - {type: navigation, at: [15, 5, 3]}
+    - {type: computation, at: [0, 6, 3]}
+    - {type: controller, at: [1, 6, 3]}
+    - {type: power, at: [2, 6, 3]}
+    - {type: computation, at: [3, 6, 3]}
+    - {type: computation, at: [4, 6, 3]}
+    - {type: power, at: [5, 6, 3]}
+    - {type: navigation, at: [6, 6, 3]}
+    - {type: computation, at: [7, 6, 3]}
+    - {type: navigation, at: [8, 6, 3]}
+    - {type: computation, at: [9, 6, 3]}
+    - {type: computation, at: [10, 6, 3]}
+    - {type: power, at: [11, 6, 3]}
+    - {type: navigation, at: [12, 6, 3]}
+    - {type: controller, at: [13, 6, 3]}
+    - {type: controller, at: [14, 6, 3]}
+    - {type: navigation, at: [15, 6, 3]}
+    - {type: navigation, at: [0, 7, 3]}
+    - {type: navigation, at: [1, 7, 3]}
+    - {type: power, at: [2, 7, 3]}
+    - {type: controller, at: [3, 7, 3]}
+    - {type: navigation, at: [4, 7, 3]}
+    - {type: computation, at: [5, 7, 3]}
+    - {type: controller, at: [6, 7, 3]}
+    - {type: navigation, at: [7, 7, 3]}
+    - {type: controller, at: [8, 7, 3]}
+    - {type: controller, at: [9, 7, 3]}
+    - {type: power, at: [10, 7, 3]}
+    - {type: navigation, at: [11, 7, 3]}
+    - {type: controller, at: [12, 7, 3]}
+    - {type: power, at: [13, 7, 3]}
+    - {type: navigation, at: [14, 7, 3]}
+    - {type: navigation, at: [15, 7, 3]}
+    - {type: computation, at: [0, 0, 4]}
+    - {type: controller, at: [1, 0, 4]}
+    - {type: controller, at: [2, 0, 4]}
+    - {type: controller, at: [3, 0, 4]}
+    - {type: power, at: [4, 0, 4]}
+    - {type: power, at: [5, 0, 4]}
+    - {type: computation, at: [6, 0, 4]}
+    - {type: power, at: [7, 0, 4]}
+    - {type: power, at: [8, 0, 4]}
+    - {type: power, at: [9, 0, 4]}
+    - {type: navigation, at: [10, 0, 4]}
+    - {type: navigation, at: [11, 0, 4]}
+    - {type: power, at: [12, 0, 4]}
+    - {type: controller, at: [13, 0, 4]}
+    - {type: computation, at: [14, 0, 4]}
+    - {type: navigation, at: [15, 0, 4]}
+    - {type: computation, at: [0, 1, 4]}
+    - {type: power, at: [1, 1, 4]}
+    - {type: power, at: [2, 1, 4]}
+    - {type: power, at: [3, 1, 4]}
+    - {type: computation, at: [4, 1, 4]}
+    - {type: navigation, at: [5, 1, 4]}
+    - {type: controller, at: [6, 1, 4]}
+    - {type: navigation, at: [7, 1, 4]}
+    - {type: navigation, at: [8, 1, 4]}
+    - {type: computation, at: [9, 1, 4]}
+    - {type: navigation, at: [10, 1, 4]}
+    - {type: controller, at: [11, 1, 4]}
+    - {type: controller, at: [12, 1, 4]}
+    - {type: navigation, at: [13, 1, 4]}
+    - {type: computation, at: [14, 1, 4]}
+    - {type: navigation, at: [15, 1, 4]}
+    - {type: power, at: [0, 2, 4]}
+    - {type: computation, at: [1, 2, 4]}
+    - {type: computation, at: [2, 2, 4]}
+    - {type: controller, at: [3, 2, 4]}
+    - {type: navigation, at: [4, 2, 4]}
+    - {type: power, at: [5, 2, 4]}
+    - {type: power, at: [6, 2, 4]}
+    - {type: controller, at: [7, 2, 4]}
+    - {type: power, at: [8, 2, 4]}
+    - {type: computation, at: [9, 2, 4]}
+    - {type: power, at: [10, 2, 4]}
+    - {type: power, at: [11, 2, 4]}
+    - {type: controller, at: [12, 2, 4]}
+    - {type: controller, at: [13, 2, 4]}
+    - {type: navigation, at: [14, 2, 4]}
+    - {type: power, at: [15, 2, 4]}
+    - {type: computation, at: [0, 3, 4]}
+    - {type: controller, at: [1, 3, 4]}
+    - {type: navigation, at: [2, 3, 4]}
+    - {type: controller, at: [3, 3, 4]}
+    - {type: computation, at: [4, 3, 4]}
+    - {type: power, at: [5, 3, 4]}
+    - {type: power, at: [6, 3, 4]}
+    - {type: navigation, at: [7, 3, 4]}
+    - {type: controller, at: [8, 3, 4]}
+    - {type: navigation, at: [9, 3, 4]}
+    - {type: power, at: [10, 3, 4]}
+    - {type: controller, at: [11, 3, 4]}
+    - {type: navigation, at: [12, 3, 4]}
+    - {type: power, at: [13, 3, 4]}
+    - {type: navigation, at: [14, 3, 4]}
+    - {type: navigation, at: [15, 3, 4]}
+    - {type: controller, at: [0, 4, 4]}
+    - {type: navigation, at: [1, 4, 4]}
+    - {type: power, at: [2, 4, 4]}
+    - {type: power, at: [3, 4, 4]}
+    - {type: power, at: [4, 4, 4]}
+    - {type: navigation, at: [5, 4, 4]}
+    - {type: navigation, at: [6, 4, 4]}
+    - {type: controller, at: [7, 4, 4]}
+    - {type: computation, at: [8, 4, 4]}
+    - {type: controller, at: [9, 4, 4]}
+    - {type: controller, at: [10, 4, 4]}
+    - {type: controller, at: [11, 4, 4]}
+    - {type: navigation, at: [12, 4, 4]}
+    - {type: computation, at: [13, 4, 4]}
+    - {type: controller, at: [14, 4, 4]}
+    - {type: computation, at: [15, 4, 4]}
+    - {type: controller, at: [0, 5, 4]}
+    - {type: power, at: [1, 5, 4]}
+    - {type: navigation, at: [2, 5, 4]}
+    - {type: controller, at: [3, 5, 4]}
+    - {type: power, at: [4, 5, 4]}
+    - {type: power, at: [5, 5, 4]}
+    - {type: computation, at: [6, 5, 4]}
+    - {type: power, at: [7, 5, 4]}
+    - {type: power, at: [8, 5, 4]}
+    - {type: navigation, at: [9, 5, 4]}
+    - {type: power, at: [10, 5, 4]}
+    - {type: computation, at: [11, 5, 4]}
+    - {type: controller, at: [12, 5, 4]}
+    - {type: power, at: [13, 5, 4]}
+    - {type: controller, at: [14, 5, 4]}
+    - {type: power, at: [15, 5, 4]}
+    - {type: controller, at: [0, 6, 4]}
+    - {type: power, at: [1, 6, 4]}
+    - {type: controller, at: [2, 6, 4]}
+    - {type: controller, at: [3, 6, 4]}
+    - {type: navigation, at: [4, 6, 4]}
+    - {type: navigation, at: [5, 6, 4]}
+    - {type: controller, at: [6, 6, 4]}
+    - {type: controller, at: [7, 6, 4]}
+    - {type: power, at: [8, 6, 4]}
+    - {type: controller, at: [9, 6, 4]}
+    - {type: navigation, at: [10, 6, 4]}
+    - {type: controller, at: [11, 6, 4]}
+    - {type: controller, at: [12, 6, 4]}
+    - {type: navigation, at: [13, 6, 4]}
+    - {type: power, at: [14, 6, 4]}
+    - {type: power, at: [15, 6, 4]}
+    - {type: navigation, at: [0, 7, 4]}
+    - {type: controller, at: [1, 7, 4]}
+    - {type: controller, at: [2, 7, 4]}
+    - {type: computation, at: [3, 7, 4]}
+    - {type: computation, at: [4, 7, 4]}
+    - {type: computation, at: [5, 7, 4]}
+    - {type: controller, at: [6, 7, 4]}
+    - {type: power, at: [7, 7, 4]}
+    - {type: computation, at: [8, 7, 4]}
+    - {type: power, at: [9, 7, 4]}
+    - {type: computation, at: [10, 7, 4]}
+    - {type: power, at: [11, 7, 4]}
+    - {type: controller, at: [12, 7, 4]}
+    - {type: computation, at: [13, 7, 4]}
+    - {type: controller, at: [14, 7, 4]}
+    - {type: controller, at: [15, 7, 4]}
+    - {type: power, at: [0, 0, 5]}
+    - {type: navigation, at: [1, 0, 5]}
+    - {type: computation, at: [2, 0, 5]}
+    - {type: power, at: [3, 0, 5]}
+    - {type: navigation, at: [4, 0, 5]}
+    - {type: power, at: [5, 0, 5]}
+    - {type: computation, at: [6, 0, 5]}
+    - {type: navigation, at: [7, 0, 5]}
+    - {type: navigation, at: [8, 0, 5]}
+    - {type: controller, at: [9, 0, 5]}
+    - {type: navigation, at: [10, 0, 5]}
+    - {type: navigation, at: [11, 0, 5]}
+    - {type: navigation, at: [12, 0, 5]}
+    - {type: power, at: [13, 0, 5]}
+    - {type: computation, at: [14, 0, 5]}
+    - {type: navigation, at: [15, 0, 5]}
+    - {type: controller, at: [0, 1, 5]}
+    - {type: power, at: [1, 1, 5]}
+    - {type: navigation, at: [2, 1, 5]}
+    - {type: navigation, at: [3, 1, 5]}
+    - {type: power, at: [4, 1, 5]}
+    - {type: navigation, at: [5, 1, 5]}
+    - {type: power, at: [6, 1, 5]}
+    - {type: navigation, at: [7, 1, 5]}
+    - {type: computation, at: [8, 1, 5]}
+    - {type: navigation, at: [9, 1, 5]}
+    - {type: power, at: [10, 1, 5]}
+    - {type: computation, at: [11, 1, 5]}
+    - {type: navigation, at: [12, 1, 5]}
+    - {type: power, at: [13, 1, 5]}
+    - {type: navigation, at: [14, 1, 5]}
+    - {type: power, at: [15, 1, 5]}
+    - {type: controller, at: [0, 2, 5]}
+    - {type: controller, at: [1, 2, 5]}
+    - {type: power, at: [2, 2, 5]}
+    - {type: power, at: [3, 2, 5]}
+    - {type: controller, at: [4, 2, 5]}
+    - {type: navigation, at: [5, 2, 5]}
+    - {type: controller, at: [6, 2, 5]}
+    - {type: navigation, at: [7, 2, 5]}
+    - {type: power, at: [8, 2, 5]}
+    - {type: controller, at: [9, 2, 5]}
+    - {type: computation, at: [10, 2, 5]}
+    - {type: navigation, at: [11, 2, 5]}
+    - {type: controller, at: [12, 2, 5]}
+    - {type: power, at: [13, 2, 5]}
+    - {type: computation, at: [14, 2, 5]}
+    - {type: navigation, at: [15, 2, 5]}
+    - {type: power, at: [0, 3, 5]}
+    - {type: power, at: [1, 3, 5]}
+    - {type: controller, at: [2, 3, 5]}
+    - {type: navigation, at: [3, 3, 5]}
+    - {type: navigation, at: [4, 3, 5]}
+    - {type: controller, at: [5, 3, 5]}
+    - {type: navigation, at: [6, 3, 5]}
+    - {type: controller, at: [7, 3, 5]}
+    - {type: power, at: [8, 3, 5]}
+    - {type: power, at: [9, 3, 5]}
+    - {type: computation, at: [10, 3, 5]}
+    - {type: controller, at: [11, 3, 5]}
+    - {type: power, at: [12, 3, 5]}
+    - {type: power, at: [13, 3, 5]}
+    - {type: computation, at: [14, 3, 5]}
+    - {type: computation, at: [15, 3, 5]}
+    - {type: navigation, at: [0, 4, 5]}
+    - {type: navigation, at: [1, 4, 5]}
+    - {type: power, at: [2, 4, 5]}
+    - {type: computation, at: [3, 4, 5]}
+    - {type: power, at: [4, 4, 5]}
+    - {type: computation, at: [5, 4, 5]}
+    - {type: power, at: [6, 4, 5]}
+    - {type: navigation, at: [7, 4, 5]}
+    - {type: power, at: [8, 4, 5]}
+    - {type: controller, at: [9, 4, 5]}
+    - {type: controller, at: [10, 4, 5]}
+    - {type: navigation, at: [11, 4, 5]}
+    - {type: computation, at: [12, 4, 5]}
+    - {type: computation, at: [13, 4, 5]}
+    - {type: computation, at: [14, 4, 5]}
+    - {type: computation, at: [15, 4, 5]}
+    - {type: computation, at: [0, 5, 5]}
+    - {type: power, at: [1, 5, 5]}
+    - {type: navigation, at: [2, 5, 5]}
+    - {type: navigation, at: [3, 5, 5]}
+    - {type: navigation, at: [4, 5, 5]}
+    - {type: controller, at: [5, 5, 5]}
+    - {type: navigation, at: [6, 5, 5]}
+    - {type: computation, at: [7, 5, 5]}
+    - {type: navigation, at: [8, 5, 5]}
+    - {type: navigation, at: [9, 5, 5]}
+    - {type: controller, at: [10, 5, 5]}
+    - {type: navigation, at: [11, 5, 5]}
+    - {type: controller, at: [12, 5, 5]}
+    - {type: controller, at: [13, 5, 5]}
+    - {type: navigation, at: [14, 5, 5]}
+    - {type: power, at: [15, 5, 5]}
+    - {type: controller, at: [0, 6, 5]}
+    - {type: computation, at: [1, 6, 5]}
+    - {type: power, at: [2, 6, 5]}
+    - {type: power, at: [3, 6, 5]}
+    - {type: computation, at: [4, 6, 5]}
+    - {type: navigation, at: [5, 6, 5]}
+    - {type: computation, at: [6, 6, 5]}
+    - {type: computation, at: [7, 6, 5]}
+    - {type: navigation, at: [8, 6, 5]}
+    - {type: navigation, at: [9, 6, 5]}
+    - {type: computation, at: [10, 6, 5]}
+    - {type: power, at: [11, 6, 5]}
+    - {type: power, at: [12, 6, 5]}
+    - {type: computation, at: [13, 6, 5]}
+    - {type: controller, at: [14, 6, 5]}
+    - {type: navigation, at: [15, 6, 5]}
+    - {type: computation, at: [0, 7, 5]}
+    - {type: computation, at: [1, 7, 5]}
+    - {type: controller, at: [2, 7, 5]}
+    - {type: power, at: [3, 7, 5]}
+    - {type: controller, at: [4, 7, 5]}
+    - {type: power, at: [5, 7, 5]}
+    - {type: navigation, at: [6, 7, 5]}
+    - {type: navigation, at: [7, 7, 5]}
+    - {type: power, at: [8, 7, 5]}
+    - {type: power, at: [9, 7, 5]}
+    - {type: navigation, at: [10, 7, 5]}
+    - {type: navigation, at: [11, 7, 5]}
+    - {type: controller, at: [12, 7, 5]}
+    - {type: computation, at: [13, 7, 5]}
+    - {type: computation, at: [14, 7, 5]}
+    - {type: power, at: [15, 7, 5]}
+    - {type: computation, at: [0, 0, 6]}
+    - {type: computation, at: [1, 0, 6]}
+    - {type: controller, at: [2, 0, 6]}
+    - {type: computation, at: [3, 0, 6]}
+    - {type: computation, at: [4, 0, 6]}
+    - {type: power, at: [5, 0, 6]}
+    - {type: computation, at: [6, 0, 6]}
+    - {type: computation, at: [7, 0, 6]}
+    - {type: controller, at: [8, 0, 6]}
+    - {type: navigation, at: [9, 0, 6]}
+    - {type: power, at: [10, 0, 6]}
+    - {type: controller, at: [11, 0, 6]}
+    - {type: controller, at: [12, 0, 6]}
+    - {type: navigation, at: [13, 0, 6]}
+    - {type: navigation, at: [14, 0, 6]}
+    - {type: navigation, at: [15, 0, 6]}
+    - {type: power, at: [0, 1, 6]}
+    - {type: navigation, at: [1, 1, 6]}
+    - {type: controller, at: [2, 1, 6]}
+    - {type: computation, at: [3, 1, 6]}
+    - {type: power, at: [4, 1, 6]}
+    - {type: power, at: [5, 1, 6]}
+    - {type: computation, at: [6, 1, 6]}
+    - {type: navigation, at: [7, 1, 6]}
+    - {type: computation, at: [8, 1, 6]}
+    - {type: navigation, at: [9, 1, 6]}
+    - {type: navigation, at: [10, 1, 6]}
+    - {type: computation, at: [11, 1, 6]}
+    - {type: controller, at: [12, 1, 6]}
+    - {type: computation, at: [13, 1, 6]}
+    - {type: power, at: [14, 1, 6]}
+    - {type: computation, at: [15, 1, 6]}
+    - {type: computation, at: [0, 2, 6]}
+    - {type: computation, at: [1, 2, 6]}
+    - {type: navigation, at: [2, 2, 6]}
+    - {type: controller, at: [3, 2, 6]}
+    - {type: controller, at: [4, 2, 6]}
+    - {type: controller, at: [5, 2, 6]}
+    - {type: navigation, at: [6, 2, 6]}
+    - {type: controller, at: [7, 2, 6]}
+    - {type: controller, at: [8, 2, 6]}
+    - {type: computation, at: [9, 2, 6]}
+    - {type: power, at: [10, 2, 6]}
+    - {type: power, at: [11, 2, 6]}
+    - {type: computation, at: [12, 2, 6]}
+    - {type: computation, at: [13, 2, 6]}
+    - {type: power, at: [14, 2, 6]}
+    - {type: computation, at: [15, 2, 6]}
+    - {type: controller, at: [0, 3, 6]}
+    - {type: navigation, at: [1, 3, 6]}
+    - {type: navigation, at: [2, 3, 6]}
+    - {type: computation, at: [3, 3, 6]}
+    - {type: navigation, at: [4, 3, 6]}
+    - {type: power, at: [5, 3, 6]}
+    - {type: controller, at: [6, 3, 6]}
+    - {type: computation, at: [7, 3, 6]}
+    - {type: power, at: [8, 3, 6]}
+    - {type: navigation, at: [9, 3, 6]}
+    - {type: navigation, at: [10, 3, 6]}
+    - {type: controller, at: [11, 3, 6]}
+    - {type: power, at: [12, 3, 6]}
+    - {type: navigation, at: [13, 3, 6]}
+    - {type: navigation, at: [14, 3, 6]}
+    - {type: computation, at: [15, 3, 6]}
+    - {type: power, at: [0, 4, 6]}
+    - {type: navigation, at: [1, 4, 6]}
+    - {type: navigation, at: [2, 4, 6]}
+    - {type: power, at: [3, 4, 6]}
+    - {type: computation, at: [4, 4, 6]}
+    - {type: controller, at: [5, 4, 6]}
+    - {type: controller, at: [6, 4, 6]}
+    - {type: controller, at: [7, 4, 6]}
+    - {type: navigation, at: [8, 4, 6]}
+    - {type: power, at: [9, 4, 6]}
+    - {type: computation, at: [10, 4, 6]}
+    - {type: computation, at: [11, 4, 6]}
+    - {type: controller, at: [12, 4, 6]}
+    - {type: navigation, at: [13, 4, 6]}
+    - {type: power, at: [14, 4, 6]}
+    - {type: navigation, at: [15, 4, 6]}
+    - {type: computation, at: [0, 5, 6]}
+    - {type: navigation, at: [1, 5, 6]}
+    - {type: controller, at: [2, 5, 6]}
+    - {type: navigation, at: [3, 5, 6]}
+    - {type: power, at: [4, 5, 6]}
+    - {type: controller, at: [5, 5, 6]}
+    - {type: controller, at: [6, 5, 6]}
+    - {type: computation, at: [7, 5, 6]}
+    - {type: navigation, at: [8, 5, 6]}
+    - {type: navigation, at: [9, 5, 6]}
+    - {type: controller, at: [10, 5, 6]}
+    - {type: navigation, at: [11, 5, 6]}
+    - {type: navigation, at: [12, 5, 6]}
+    - {type: navigation, at: [13, 5, 6]}
+    - {type: power, at: [14, 5, 6]}
+    - {type: power, at: [15, 5, 6]}
+    - {type: computation, at: [0, 6, 6]}
+    - {type: power, at: [1, 6, 6]}
+    - {type: power, at: [2, 6, 6]}
+    - {type: navigation, at: [3, 6, 6]}
+    - {type: computation, at: [4, 6, 6]}
+    - {type: computation, at: [5, 6, 6]}
+    - {type: power, at: [6, 6, 6]}
+    - {type: power, at: [7, 6, 6]}
+    - {type: power, at: [8, 6, 6]}
+    - {type: navigation, at: [9, 6, 6]}
+    - {type: computation, at: [10, 6, 6]}
+    - {type: power, at: [11, 6, 6]}
+    - {type: controller, at: [12, 6, 6]}
+    - {type: power, at: [13, 6, 6]}
+    - {type: computation, at: [14, 6, 6]}
+    - {type: controller, at: [15, 6, 6]}
+    - {type: computation, at: [0, 7, 6]}
+    - {type: controller, at: [1, 7, 6]}
+    - {type: navigation, at: [2, 7, 6]}
+    - {type: power, at: [3, 7, 6]}
+    - {type: computation, at: [4, 7, 6]}
+    - {type: controller, at: [5, 7, 6]}
+    - {type: power, at: [6, 7, 6]}
+    - {type: controller, at: [7, 7, 6]}
+    - {type: power, at: [8, 7, 6]}
+    - {type: power, at: [9, 7, 6]}
+    - {type: power, at: [10, 7, 6]}
+    - {type: computation, at: [11, 7, 6]}
+    - {type: power, at: [12, 7, 6]}
+    - {type: power, at: [13, 7, 6]}
+    - {type: navigation, at: [14, 7, 6]}
+    - {type: computation, at: [15, 7, 6]}
+    - {type: controller, at: [0, 0, 7]}
+    - {type: power, at: [1, 0, 7]}
+    - {type: navigation, at: [2, 0, 7]}
+    - {type: computation, at: [3, 0, 7]}
+    - {type: computation, at: [4, 0, 7]}
+    - {type: power, at: [5, 0, 7]}
+    - {type: navigation, at: [6, 0, 7]}
+    - {type: power, at: [7, 0, 7]}
+    - {type: navigation, at: [8, 0, 7]}
+    - {type: computation, at: [9, 0, 7]}
+    - {type: computation, at: [10, 0, 7]}
+    - {type: computation, at: [11, 0, 7]}
+    - {type: controller, at: [12, 0, 7]}
+    - {type: computation, at: [13, 0, 7]}
+    - {type: navigation, at: [14, 0, 7]}
+    - {type: navigation, at: [15, 0, 7]}
+    - {type: power, at: [0, 1, 7]}
+    - {type: computation, at: [1, 1, 7]}
+    - {type: power, at: [2, 1, 7]}
+    - {type: navigation, at: [3, 1, 7]}
+    - {type: power, at: [4, 1, 7]}
+    - {type: power, at: [5, 1, 7]}
+    - {type: power, at: [6, 1, 7]}
+    - {type: power, at: [7, 1, 7]}
+    - {type: navigation, at: [8, 1, 7]}
+    - {type: navigation, at: [9, 1, 7]}
+    - {type: controller, at: [10, 1, 7]}
+    - {type: power, at: [11, 1, 7]}
+    - {type: controller, at: [12, 1, 7]}
+    - {type: controller, at: [13, 1, 7]}
+    - {type: controller, at: [14, 1, 7]}
+    - {type: navigation, at: [15, 1, 7]}
+    - {type: power, at: [0, 2, 7]}
+    - {type: navigation, at: [1, 2, 7]}
+    - {type: computation, at: [2, 2, 7]}
+    - {type: computation, at: [3, 2, 7]}
+    - {type: navigation, at: [4, 2, 7]}
+    - {type: controller, at: [5, 2, 7]}
+    - {type: power, at: [6, 2, 7]}
+    - {type: power, at: [7, 2, 7]}
+    - {type: navigation, at: [8, 2, 7]}
+    - {type: power, at: [9, 2, 7]}
+    - {type: controller, at: [10, 2, 7]}
+    - {type: power, at: [11, 2, 7]}
+    - {type: power, at: [12, 2, 7]}
+    - {type: controller, at: [13, 2, 7]}
+    - {type: power, at: [14, 2, 7]}
+    - {type: power, at: [15, 2, 7]}
+    - {type: navigation, at: [0, 3, 7]}
+    - {type: power, at: [1, 3, 7]}
+    - {type: power, at: [2, 3, 7]}
+    - {type: controller, at: [3, 3, 7]}
+    - {type: controller, at: [4, 3, 7]}
+    - {type: power, at: [5, 3, 7]}
+    - {type: power, at: [6, 3, 7]}
+    - {type: navigation, at: [7, 3, 7]}
+    - {type: controller, at: [8, 3, 7]}
+    - {type: power, at: [9, 3, 7]}
+    - {type: power, at: [10, 3, 7]}
+    - {type: navigation, at: [11, 3, 7]}
+    - {type: power, at: [12, 3, 7]}
+    - {type: controller, at: [13, 3, 7]}
+    - {type: computation, at: [14, 3, 7]}
+    - {type: computation, at: [15, 3, 7]}
+    - {type: navigation, at: [0, 4, 7]}
+    - {type: computation, at: [1, 4, 7]}
+    - {type: computation, at: [2, 4, 7]}
+    - {type: power, at: [3, 4, 7]}
+    - {type: navigation, at: [4, 4, 7]}
+    - {type: navigation, at: [5, 4, 7]}
+    - {type: controller, at: [6, 4, 7]}
+    - {type: controller, at: [7, 4, 7]}
+    - {type: computation, at: [8, 4, 7]}
+    - {type: power, at: [9, 4, 7]}
+    - {type: power, at: [10, 4, 7]}
+    - {type: computation, at: [11, 4, 7]}
+    - {type: power, at: [12, 4, 7]}
+    - {type: power, at: [13, 4, 7]}
+    - {type: navigation, at: [14, 4, 7]}
+    - {type: navigation, at: [15, 4, 7]}
+    - {type: controller, at: [0, 5, 7]}
+    - {type: computation, at: [1, 5, 7]}
+    - {type: power, at: [2, 5, 7]}
+    - {type: power, at: [3, 5, 7]}
+    - {type: navigation, at: [4, 5, 7]}
+    - {type: computation, at: [5, 5, 7]}
+    - {type: computation, at: [6, 5, 7]}
+    - {type: navigation, at: [7, 5, 7]}
+    - {type: controller, at: [8, 5, 7]}
+    - {type: navigation, at: [9, 5, 7]}
+    - {type: computation, at: [10, 5, 7]}
+    - {type: navigation, at: [11, 5, 7]}
+    - {type: navigation, at: [12, 5, 7]}
+    - {type: computation, at: [13, 5, 7]}
+    - {type: computation, at: [14, 5, 7]}
+    - {type: power, at: [15, 5, 7]}
+    - {type: controller, at: [0, 6, 7]}
+    - {type: computation, at: [1, 6, 7]}
+    - {type: power, at: [2, 6, 7]}
+    - {type: power, at: [3, 6, 7]}
+    - {type: computation, at: [4, 6, 7]}
+    - {type: computation, at: [5, 6, 7]}
+    - {type: navigation, at: [6, 6, 7]}
+    - {type: computation, at: [7, 6, 7]}
+    - {type: power, at: [8, 6, 7]}
+    - {type: power, at: [9, 6, 7]}
+    - {type: navigation, at: [10, 6, 7]}
+    - {type: power, at: [11, 6, 7]}
+    - {type: navigation, at: [12, 6, 7]}
+    - {type: computation, at: [13, 6, 7]}
+    - {type: controller, at: [14, 6, 7]}
+    - {type: power, at: [15, 6, 7]}
+    - {type: controller, at: [0, 7, 7]}
+    - {type: navigation, at: [1, 7, 7]}
+    - {type: navigation, at: [2, 7, 7]}
+    - {type: navigation, at: [3, 7, 7]}
+    - {type: controller, at: [4, 7, 7]}
+    - {type: controller, at: [5, 7, 7]}
+    - {type: computation, at: [6, 7, 7]}
+    - {type: controller, at: [7, 7, 7]}
+    - {type: power, at: [8, 7, 7]}
+    - {type: power, at: [9, 7, 7]}
+    - {type: controller, at: [10, 7, 7]}
+    - {type: power, at: [11, 7, 7]}
+    - {type: controller, at: [12, 7, 7]}
+    - {type: computation, at: [13, 7, 7]}
+    - {type: navigation, at: [14, 7, 7]}
+    - {type: computation, at: [15, 7, 7]}
+placement: free

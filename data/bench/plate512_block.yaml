@@ -1,0 +1,1041 @@
+# 512 cells: a 32 x 16 plate into an 8 x 8 x 8 block
+# Written by scripts/make_bench_suite.py; do not edit by hand.
+format: cellsat-problem
+version: 1
+name: plate512_block
+initial:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {id: ctl001, type: controller, at: [0, 0, 0]}
+    - {id: pwr001, type: power, at: [1, 0, 0]}
+    - {id: cmp001, type: computation, at: [2, 0, 0]}
+    - {id: nav001, type: navigation, at: [3, 0, 0]}
+    - {id: pwr002, type: power, at: [4, 0, 0]}
+    - {id: nav002, type: navigation, at: [5, 0, 0]}
+    - {id: pwr003, type: power, at: [6, 0, 0]}
+    - {id: cmp002, type: computation, at: [7, 0, 0]}
+    - {id: cmp003, type: computation, at: [8, 0, 0]}
+    - {id: cmp004, type: computation, at: [9, 0, 0]}
+    - {id: cmp005, type: computation, at: [10, 0, 0]}
+    - {id: ctl002, type: controller, at: [11, 0, 0]}
+    - {id: ctl003, type: controller, at: [12, 0, 0]}
+    - {id: pwr004, type: power, at: [13, 0, 0]}
+    - {id: pwr005, type: power, at: [14, 0, 0]}
+    - {id: ctl004, type: controller, at: [15, 0, 0]}
+    - {id: nav003, type: navigation, at: [16, 0, 0]}
+    - {id: ctl005, type: controller, at: [17, 0, 0]}
+    - {id: nav004, type: navigation, at: [18, 0, 0]}
+    - {id: ctl006, type: controller, at: [19, 0, 0]}
+    - {id: nav005, type: navigation, at: [20, 0, 0]}
+    - {id: ctl007, type: controller, at: [21, 0, 0]}
+    - {id: cmp006, type: computation, at: [22, 0, 0]}
+    - {id: ctl008, type: controller, at: [23, 0, 0]}
+    - {id: cmp007, type: computation, at: [24, 0, 0]}
+    - {id: nav006, type: navigation, at: [25, 0, 0]}
+    - {id: cmp008, type: computation, at: [26, 0, 0]}
+    - {id: pwr006, type: power, at: [27, 0, 0]}
+    - {id: pwr007, type: power, at: [28, 0, 0]}
+    - {id: ctl009, type: controller, at: [29, 0, 0]}
+    - {id: cmp009, type: computation, at: [30, 0, 0]}
+    - {id: ctl010, type: controller, at: [31, 0, 0]}
+    - {id: cmp010, type: computation, at: [0, 1, 0]}
+    - {id: pwr008, type: power, at: [1, 1, 0]}
+    - {id: nav007, type: navigation, at: [2, 1, 0]}
+    - {id: cmp011, type: computation, at: [3, 1, 0]}
+    - {id: pwr009, type: power, at: [4, 1, 0]}
+    - {id: cmp012, type: computation, at: [5, 1, 0]}
+    - {id: cmp013, type: computation, at: [6, 1, 0]}
+    - {id: cmp014, type: computation, at: [7, 1, 0]}
+    - {id: pwr010, type: power, at: [8, 1, 0]}
+    - {id: ctl011, type: controller, at: [9, 1, 0]}
+    - {id: ctl012, type: controller, at: [10, 1, 0]}
+    - {id: cmp015, type: computation, at: [11, 1, 0]}
+    - {id: nav008, type: navigation, at: [12, 1, 0]}
+    - {id: cmp016, type: computation, at: [13, 1, 0]}
+    - {id: pwr011, type: power, at: [14, 1, 0]}
+    - {id: ctl013, type: controller, at: [15, 1, 0]}
+    - {id: ctl014, type: controller, at: [16, 1, 0]}
+    - {id: cmp017, type: computation, at: [17, 1, 0]}
+    - {id: ctl015, type: controller, at: [18, 1, 0]}
+    - {id: ctl016, type: controller, at: [19, 1, 0]}
+    - {id: ctl017, type: controller, at: [20, 1, 0]}
+    - {id: ctl018, type: controller, at: [21, 1, 0]}
+    - {id: ctl019, type: controller, at: [22, 1, 0]}
+    - {id: ctl020, type: controller, at: [23, 1, 0]}
+    - {id: nav009, type: navigation, at: [24, 1, 0]}
+    - {id: cmp018, type: computation, at: [25, 1, 0]}
+    - {id: cmp019, type: computation, at: [26, 1, 0]}
+    - {id: ctl021, type: controller, at: [27, 1, 0]}
+    - {id: nav010, type: navigation, at: [28, 1, 0]}
+    - {id: nav011, type: navigation, at: [29, 1, 0]}
+    - {id: pwr012, type: power, at: [30, 1, 0]}
+    - {id: nav012, type: navigation, at: [31, 1, 0]}
+    - {id: cmp020, type: computation, at: [0, 2, 0]}
+    - {id: cmp021, type: computation, at: [1, 2, 0]}
+    - {id: ctl022, type: controller, at: [2, 2, 0]}
+    - {id: cmp022, type: computation, at: [3, 2, 0]}
+    - {id: nav013, type: navigation, at: [4, 2, 0]}
+    - {id: ctl023, type: controller, at: [5, 2, 0]}
+    - {id: ctl024, type: controller, at: [6, 2, 0]}
+    - {id: nav014, type: navigation, at: [7, 2, 0]}
+    - {id: nav015, type: navigation, at: [8, 2, 0]}
+    - {id: ctl025, type: controller, at: [9, 2, 0]}
+    - {id: nav016, type: navigation, at: [10, 2, 0]}
+    - {id: nav017, type: navigation, at: [11, 2, 0]}
+    - {id: pwr013, type: power, at: [12, 2, 0]}
+    - {id: pwr014, type: power, at: [13, 2, 0]}
+    - {id: cmp023, type: computation, at: [14, 2, 0]}
+    - {id: ctl026, type: controller, at: [15, 2, 0]}
+    - {id: ctl027, type: controller, at: [16, 2, 0]}
+    - {id: nav018, type: navigation, at: [17, 2, 0]}
+    - {id: nav019, type: navigation, at: [18, 2, 0]}
+    - {id: ctl028, type: controller, at: [19, 2, 0]}
+    - {id: cmp024, type: computation, at: [20, 2, 0]}
+    - {id: ctl029, type: controller, at: [21, 2, 0]}
+    - {id: pwr015, type: power, at: [22, 2, 0]}
+    - {id: pwr016, type: power, at: [23, 2, 0]}
+    - {id: ctl030, type: controller, at: [24, 2, 0]}
+    - {id: cmp025, type: computation, at: [25, 2, 0]}
+    - {id: pwr017, type: power, at: [26, 2, 0]}
+    - {id: nav020, type: navigation, at: [27, 2, 0]}
+    - {id: ctl031, type: controller, at: [28, 2, 0]}
+    - {id: cmp026, type: computation, at: [29, 2, 0]}
+    - {id: ctl032, type: controller, at: [30, 2, 0]}
+    - {id: ctl033, type: controller, at: [31, 2, 0]}
+    - {id: nav021, type: navigation, at: [0, 3, 0]}
+    - {id: ctl034, type: controller, at: [1, 3, 0]}
+    - {id: pwr018, type: power, at: [2, 3, 0]}
+    - {id: ctl035, type: controller, at: [3, 3, 0]}
+    - {id: nav022, type: navigation, at: [4, 3, 0]}
+    - {id: cmp027, type: computation, at: [5, 3, 0]}
+    - {id: pwr019, type: power, at: [6, 3, 0]}
+    - {id: pwr020, type: power, at: [7, 3, 0]}
+    - {id: nav023, type: navigation, at: [8, 3, 0]}
+    - {id: pwr021, type: power, at: [9, 3, 0]}
+    - {id: nav024, type: navigation, at: [10, 3, 0]}
+    - {id: cmp028, type: computation, at: [11, 3, 0]}
+    - {id: nav025, type: navigation, at: [12, 3, 0]}
+    - {id: ctl036, type: controller, at: [13, 3, 0]}
+    - {id: nav026, type: navigation, at: [14, 3, 0]}
+    - {id: nav027, type: navigation, at: [15, 3, 0]}
+    - {id: nav028, type: navigation, at: [16, 3, 0]}
+    - {id: ctl037, type: controller, at: [17, 3, 0]}
+    - {id: ctl038, type: controller, at: [18, 3, 0]}
+    - {id: ctl039, type: controller, at: [19, 3, 0]}
+    - {id: nav029, type: navigation, at: [20, 3, 0]}
+    - {id: nav030, type: navigation, at: [21, 3, 0]}
+    - {id: cmp029, type: computation, at: [22, 3, 0]}
+    - {id: nav031, type: navigation, at: [23, 3, 0]}
+    - {id: cmp030, type: computation, at: [24, 3, 0]}
+    - {id: ctl040, type: controller, at: [25, 3, 0]}
+    - {id: pwr022, type: power, at: [26, 3, 0]}
+    - {id: cmp031, type: computation, at: [27, 3, 0]}
+    - {id: ctl041, type: controller, at: [28, 3, 0]}
+    - {id: nav032, type: navigation, at: [29, 3, 0]}
+    - {id: pwr023, type: power, at: [30, 3, 0]}
+    - {id: nav033, type: navigation, at: [31, 3, 0]}
+    - {id: nav034, type: navigation, at: [0, 4, 0]}
+    - {id: pwr024, type: power, at: [1, 4, 0]}
+    - {id: cmp032, type: computation, at: [2, 4, 0]}
+    - {id: nav035, type: navigation, at: [3, 4, 0]}
+    - {id: pwr025, type: power, at: [4, 4, 0]}
+    - {id: cmp033, type: computation, at: [5, 4, 0]}
+    - {id: cmp034, type: computation, at: [6, 4, 0]}
+    - {id: nav036, type: navigation, at: [7, 4, 0]}
+    - {id: nav037, type: navigation, at: [8, 4, 0]}
+    - {id: pwr026, type: power, at: [9, 4, 0]}
+    - {id: pwr027, type: power, at: [10, 4, 0]}
+    - {id: pwr028, type: power, at: [11, 4, 0]}
+    - {id: ctl042, type: controller, at: [12, 4, 0]}
+    - {id: ctl043, type: controller, at: [13, 4, 0]}
+    - {id: cmp035, type: computation, at: [14, 4, 0]}
+    - {id: ctl044, type: controller, at: [15, 4, 0]}
+    - {id: nav038, type: navigation, at: [16, 4, 0]}
+    - {id: pwr029, type: power, at: [17, 4, 0]}
+    - {id: pwr030, type: power, at: [18, 4, 0]}
+    - {id: cmp036, type: computation, at: [19, 4, 0]}
+    - {id: ctl045, type: controller, at: [20, 4, 0]}
+    - {id: ctl046, type: controller, at: [21, 4, 0]}
+    - {id: cmp037, type: computation, at: [22, 4, 0]}
+    - {id: pwr031, type: power, at: [23, 4, 0]}
+    - {id: ctl047, type: controller, at: [24, 4, 0]}
+    - {id: ctl048, type: controller, at: [25, 4, 0]}
+    - {id: ctl049, type: controller, at: [26, 4, 0]}
+    - {id: pwr032, type: power, at: [27, 4, 0]}
+    - {id: pwr033, type: power, at: [28, 4, 0]}
+    - {id: nav039, type: navigation, at: [29, 4, 0]}
+    - {id: cmp038, type: computation, at: [30, 4, 0]}
+    - {id: cmp039, type: computation, at: [31, 4, 0]}
+    - {id: ctl050, type: controller, at: [0, 5, 0]}
+    - {id: cmp040, type: computation, at: [1, 5, 0]}
+    - {id: ctl051, type: controller, at: [2, 5, 0]}
+    - {id: nav040, type: navigation, at: [3, 5, 0]}
+    - {id: pwr034, type: power, at: [4, 5, 0]}
+    - {id: ctl052, type: controller, at: [5, 5, 0]}
+    - {id: nav041, type: navigation, at: [6, 5, 0]}
+    - {id: ctl053, type: controller, at: [7, 5, 0]}
+    - {id: nav042, type: navigation, at: [8, 5, 0]}
+    - {id: nav043, type: navigation, at: [9, 5, 0]}
+    - {id: pwr035, type: power, at: [10, 5, 0]}
+    - {id: pwr036, type: power, at: [11, 5, 0]}
+    - {id: cmp041, type: computation, at: [12, 5, 0]}
+    - {id: pwr037, type: power, at: [13, 5, 0]}
+    - {id: pwr038, type: power, at: [14, 5, 0]}
+    - {id: cmp042, type: computation, at: [15, 5, 0]}
+    - {id: nav044, type: navigation, at: [16, 5, 0]}
+    - {id: ctl054, type: controller, at: [17, 5, 0]}
+    - {id: nav045, type: navigation, at: [18, 5, 0]}
+    - {id: nav046, type: navigation, at: [19, 5, 0]}
+    - {id: cmp043, type: computation, at: [20, 5, 0]}
+    - {id: pwr039, type: power, at: [21, 5, 0]}
+    - {id: ctl055, type: controller, at: [22, 5, 0]}
+    - {id: cmp044, type: computation, at: [23, 5, 0]}
+    - {id: cmp045, type: computation, at: [24, 5, 0]}
+    - {id: pwr040, type: power, at: [25, 5, 0]}
+    - {id: pwr041, type: power, at: [26, 5, 0]}
+    - {id: pwr042, type: power, at: [27, 5, 0]}
+    - {id: pwr043, type: power, at: [28, 5, 0]}
+    - {id: nav047, type: navigation, at: [29, 5, 0]}
+    - {id: ctl056, type: controller, at: [30, 5, 0]}
+    - {id: pwr044, type: power, at: [31, 5, 0]}
+    - {id: nav048, type: navigation, at: [0, 6, 0]}
+    - {id: nav049, type: navigation, at: [1, 6, 0]}
+    - {id: cmp046, type: computation, at: [2, 6, 0]}
+    - {id: nav050, type: navigation, at: [3, 6, 0]}
+    - {id: ctl057, type: controller, at: [4, 6, 0]}
+    - {id: cmp047, type: computation, at: [5, 6, 0]}
+    - {id: pwr045, type: power, at: [6, 6, 0]}
+    - {id: nav051, type: navigation, at: [7, 6, 0]}
+    - {id: nav052, type: navigation, at: [8, 6, 0]}
+    - {id: nav053, type: navigation, at: [9, 6, 0]}
+    - {id: pwr046, type: power, at: [10, 6, 0]}
+    - {id: pwr047, type: power, at: [11, 6, 0]}
+    - {id: ctl058, type: controller, at: [12, 6, 0]}
+    - {id: cmp048, type: computation, at: [13, 6, 0]}
+    - {id: ctl059, type: controller, at: [14, 6, 0]}
+    - {id: cmp049, type: computation, at: [15, 6, 0]}
+    - {id: pwr048, type: power, at: [16, 6, 0]}
+    - {id: ctl060, type: controller, at: [17, 6, 0]}
+    - {id: pwr049, type: power, at: [18, 6, 0]}
+    - {id: nav054, type: navigation, at: [19, 6, 0]}
+    - {id: cmp050, type: computation, at: [20, 6, 0]}
+    - {id: pwr050, type: power, at: [21, 6, 0]}
+    - {id: ctl061, type: controller, at: [22, 6, 0]}
+    - {id: nav055, type: navigation, at: [23, 6, 0]}
+    - {id: pwr051, type: power, at: [24, 6, 0]}
+    - {id: pwr052, type: power, at: [25, 6, 0]}
+    - {id: nav056, type: navigation, at: [26, 6, 0]}
+    - {id: cmp051, type: computation, at: [27, 6, 0]}
+    - {id: ctl062, type: controller, at: [28, 6, 0]}
+    - {id: nav057, type: navigation, at: [29, 6, 0]}
+    - {id: nav058, type: navigation, at: [30, 6, 0]}
+    - {id: nav059, type: navigation, at: [31, 6, 0]}
+    - {id: ctl063, type: controller, at: [0, 7, 0]}
+    - {id: pwr053, type: power, at: [1, 7, 0]}
+    - {id: cmp052, type: computation, at: [2, 7, 0]}
+    - {id: nav060, type: navigation, at: [3, 7, 0]}
+    - {id: cmp053, type: computation, at: [4, 7, 0]}
+    - {id: nav061, type: navigation, at: [5, 7, 0]}
+    - {id: nav062, type: navigation, at: [6, 7, 0]}
+    - {id: nav063, type: navigation, at: [7, 7, 0]}
+    - {id: pwr054, type: power, at: [8, 7, 0]}
+    - {id: ctl064, type: controller, at: [9, 7, 0]}
+    - {id: cmp054, type: computation, at: [10, 7, 0]}
+    - {id: ctl065, type: controller, at: [11, 7, 0]}
+    - {id: ctl066, type: controller, at: [12, 7, 0]}
+    - {id: cmp055, type: computation, at: [13, 7, 0]}
+    - {id: cmp056, type: computation, at: [14, 7, 0]}
+    - {id: nav064, type: navigation, at: [15, 7, 0]}
+    - {id: cmp057, type: computation, at: [16, 7, 0]}
+    - {id: nav065, type: navigation, at: [17, 7, 0]}
+    - {id: cmp058, type: computation, at: [18, 7, 0]}
+    - {id: pwr055, type: power, at: [19, 7, 0]}
+    - {id: pwr056, type: power, at: [20, 7, 0]}
+    - {id: cmp059, type: computation, at: [21, 7, 0]}
+    - {id: nav066, type: navigation, at: [22, 7, 0]}
+    - {id: nav067, type: navigation, at: [23, 7, 0]}
+    - {id: pwr057, type: power, at: [24, 7, 0]}
+    - {id: cmp060, type: computation, at: [25, 7, 0]}
+    - {id: cmp061, type: computation, at: [26, 7, 0]}
+    - {id: cmp062, type: computation, at: [27, 7, 0]}
+    - {id: nav068, type: navigation, at: [28, 7, 0]}
+    - {id: cmp063, type: computation, at: [29, 7, 0]}
+    - {id: ctl067, type: controller, at: [30, 7, 0]}
+    - {id: nav069, type: navigation, at: [31, 7, 0]}
+    - {id: cmp064, type: computation, at: [0, 8, 0]}
+    - {id: pwr058, type: power, at: [1, 8, 0]}
+    - {id: cmp065, type: computation, at: [2, 8, 0]}
+    - {id: nav070, type: navigation, at: [3, 8, 0]}
+    - {id: cmp066, type: computation, at: [4, 8, 0]}
+    - {id: ctl068, type: controller, at: [5, 8, 0]}
+    - {id: nav071, type: navigation, at: [6, 8, 0]}
+    - {id: ctl069, type: controller, at: [7, 8, 0]}
+    - {id: nav072, type: navigation, at: [8, 8, 0]}
+    - {id: ctl070, type: controller, at: [9, 8, 0]}
+    - {id: cmp067, type: computation, at: [10, 8, 0]}
+    - {id: nav073, type: navigation, at: [11, 8, 0]}
+    - {id: nav074, type: navigation, at: [12, 8, 0]}
+    - {id: nav075, type: navigation, at: [13, 8, 0]}
+    - {id: cmp068, type: computation, at: [14, 8, 0]}
+    - {id: pwr059, type: power, at: [15, 8, 0]}
+    - {id: cmp069, type: computation, at: [16, 8, 0]}
+    - {id: nav076, type: navigation, at: [17, 8, 0]}
+    - {id: nav077, type: navigation, at: [18, 8, 0]}
+    - {id: nav078, type: navigation, at: [19, 8, 0]}
+    - {id: ctl071, type: controller, at: [20, 8, 0]}
+    - {id: cmp070, type: computation, at: [21, 8, 0]}
+    - {id: cmp071, type: computation, at: [22, 8, 0]}
+    - {id: pwr060, type: power, at: [23, 8, 0]}
+    - {id: ctl072, type: controller, at: [24, 8, 0]}
+    - {id: nav079, type: navigation, at: [25, 8, 0]}
+    - {id: pwr061, type: power, at: [26, 8, 0]}
+    - {id: cmp072, type: computation, at: [27, 8, 0]}
+    - {id: cmp073, type: computation, at: [28, 8, 0]}
+    - {id: nav080, type: navigation, at: [29, 8, 0]}
+    - {id: pwr062, type: power, at: [30, 8, 0]}
+    - {id: cmp074, type: computation, at: [31, 8, 0]}
+    - {id: nav081, type: navigation, at: [0, 9, 0]}
+    - {id: cmp075, type: computation, at: [1, 9, 0]}
+    - {id: ctl073, type: controller, at: [2, 9, 0]}
+    - {id: ctl074, type: controller, at: [3, 9, 0]}
+    - {id: pwr063, type: power, at: [4, 9, 0]}
+    - {id: pwr064, type: power, at: [5, 9, 0]}
+    - {id: pwr065, type: power, at: [6, 9, 0]}
+    - {id: pwr066, type: power, at: [7, 9, 0]}
+    - {id: cmp076, type: computation, at: [8, 9, 0]}
+    - {id: nav082, type: navigation, at: [9, 9, 0]}
+    - {id: ctl075, type: controller, at: [10, 9, 0]}
+    - {id: pwr067, type: power, at: [11, 9, 0]}
+    - {id: ctl076, type: controller, at: [12, 9, 0]}
+    - {id: ctl077, type: controller, at: [13, 9, 0]}
+    - {id: nav083, type: navigation, at: [14, 9, 0]}
+    - {id: cmp077, type: computation, at: [15, 9, 0]}
+    - {id: ctl078, type: controller, at: [16, 9, 0]}
+    - {id: pwr068, type: power, at: [17, 9, 0]}
+    - {id: nav084, type: navigation, at: [18, 9, 0]}
+    - {id: nav085, type: navigation, at: [19, 9, 0]}
+    - {id: ctl079, type: controller, at: [20, 9, 0]}
+    - {id: cmp078, type: computation, at: [21, 9, 0]}
+    - {id: cmp079, type: computation, at: [22, 9, 0]}
+    - {id: ctl080, type: controller, at: [23, 9, 0]}
+    - {id: cmp080, type: computation, at: [24, 9, 0]}
+    - {id: cmp081, type: computation, at: [25, 9, 0]}
+    - {id: ctl081, type: controller, at: [26, 9, 0]}
+    - {id: nav086, type: navigation, at: [27, 9, 0]}
+    - {id: nav087, type: navigation, at: [28, 9, 0]}
+    - {id: pwr069, type: power, at: [29, 9, 0]}
+    - {id: cmp082, type: computation, at: [30, 9, 0]}
+    - {id: ctl082, type: controller, at: [31, 9, 0]}
+    - {id: nav088, type: navigation, at: [0, 10, 0]}
+    - {id: cmp083, type: computation, at: [1, 10, 0]}
+    - {id: pwr070, type: power, at: [2, 10, 0]}
+    - {id: nav089, type: navigation, at: [3, 10, 0]}
+    - {id: nav090, type: navigation, at: [4, 10, 0]}
+    - {id: cmp084, type: computation, at: [5, 10, 0]}
+    - {id: ctl083, type: controller, at: [6, 10, 0]}
+    - {id: cmp085, type: computation, at: [7, 10, 0]}
+    - {id: pwr071, type: power, at: [8, 10, 0]}
+    - {id: ctl084, type: controller, at: [9, 10, 0]}
+    - {id: cmp086, type: computation, at: [10, 10, 0]}
+    - {id: ctl085, type: controller, at: [11, 10, 0]}
+    - {id: pwr072, type: power, at: [12, 10, 0]}
+    - {id: pwr073, type: power, at: [13, 10, 0]}
+    - {id: pwr074, type: power, at: [14, 10, 0]}
+    - {id: cmp087, type: computation, at: [15, 10, 0]}
+    - {id: cmp088, type: computation, at: [16, 10, 0]}
+    - {id: cmp089, type: computation, at: [17, 10, 0]}
+    - {id: ctl086, type: controller, at: [18, 10, 0]}
+    - {id: ctl087, type: controller, at: [19, 10, 0]}
+    - {id: cmp090, type: computation, at: [20, 10, 0]}
+    - {id: ctl088, type: controller, at: [21, 10, 0]}
+    - {id: cmp091, type: computation, at: [22, 10, 0]}
+    - {id: ctl089, type: controller, at: [23, 10, 0]}
+    - {id: ctl090, type: controller, at: [24, 10, 0]}
+    - {id: pwr075, type: power, at: [25, 10, 0]}
+    - {id: ctl091, type: controller, at: [26, 10, 0]}
+    - {id: ctl092, type: controller, at: [27, 10, 0]}
+    - {id: nav091, type: navigation, at: [28, 10, 0]}
+    - {id: ctl093, type: controller, at: [29, 10, 0]}
+    - {id: ctl094, type: controller, at: [30, 10, 0]}
+    - {id: nav092, type: navigation, at: [31, 10, 0]}
+    - {id: pwr076, type: power, at: [0, 11, 0]}
+    - {id: cmp092, type: computation, at: [1, 11, 0]}
+    - {id: nav093, type: navigation, at: [2, 11, 0]}
+    - {id: pwr077, type: power, at: [3, 11, 0]}
+    - {id: nav094, type: navigation, at: [4, 11, 0]}
+    - {id: ctl095, type: controller, at: [5, 11, 0]}
+    - {id: ctl096, type: controller, at: [6, 11, 0]}
+    - {id: nav095, type: navigation, at: [7, 11, 0]}
+    - {id: cmp093, type: computation, at: [8, 11, 0]}
+    - {id: cmp094, type: computation, at: [9, 11, 0]}
+    - {id: pwr078, type: power, at: [10, 11, 0]}
+    - {id: ctl097, type: controller, at: [11, 11, 0]}
+    - {id: cmp095, type: computation, at: [12, 11, 0]}
+    - {id: ctl098, type: controller, at: [13, 11, 0]}
+    - {id: pwr079, type: power, at: [14, 11, 0]}
+    - {id: pwr080, type: power, at: [15, 11, 0]}
+    - {id: pwr081, type: power, at: [16, 11, 0]}
+    - {id: nav096, type: navigation, at: [17, 11, 0]}
+    - {id: ctl099, type: controller, at: [18, 11, 0]}
+    - {id: nav097, type: navigation, at: [19, 11, 0]}
+    - {id: cmp096, type: computation, at: [20, 11, 0]}
+    - {id: nav098, type: navigation, at: [21, 11, 0]}
+    - {id: pwr082, type: power, at: [22, 11, 0]}
+    - {id: nav099, type: navigation, at: [23, 11, 0]}
+    - {id: nav100, type: navigation, at: [24, 11, 0]}
+    - {id: ctl100, type: controller, at: [25, 11, 0]}
+    - {id: nav101, type: navigation, at: [26, 11, 0]}
+    - {id: nav102, type: navigation, at: [27, 11, 0]}
+    - {id: pwr083, type: power, at: [28, 11, 0]}
+    - {id: pwr084, type: power, at: [29, 11, 0]}
+    - {id: nav103, type: navigation, at: [30, 11, 0]}
+    - {id: cmp097, type: computation, at: [31, 11, 0]}
+    - {id: ctl101, type: controller, at: [0, 12, 0]}
+    - {id: ctl102, type: controller, at: [1, 12, 0]}
+    - {id: nav104, type: navigation, at: [2, 12, 0]}
+    - {id: ctl103, type: controller, at: [3, 12, 0]}
+    - {id: nav105, type: navigation, at: [4, 12, 0]}
+    - {id: pwr085, type: power, at: [5, 12, 0]}
+    - {id: ctl104, type: controller, at: [6, 12, 0]}
+    - {id: cmp098, type: computation, at: [7, 12, 0]}
+    - {id: cmp099, type: computation, at: [8, 12, 0]}
+    - {id: nav106, type: navigation, at: [9, 12, 0]}
+    - {id: ctl105, type: controller, at: [10, 12, 0]}
+    - {id: ctl106, type: controller, at: [11, 12, 0]}
+    - {id: pwr086, type: power, at: [12, 12, 0]}
+    - {id: nav107, type: navigation, at: [13, 12, 0]}
+    - {id: nav108, type: navigation, at: [14, 12, 0]}
+    - {id: cmp100, type: computation, at: [15, 12, 0]}
+    - {id: pwr087, type: power, at: [16, 12, 0]}
+    - {id: cmp101, type: computation, at: [17, 12, 0]}
+    - {id: cmp102, type: computation, at: [18, 12, 0]}
+    - {id: ctl107, type: controller, at: [19, 12, 0]}
+    - {id: nav109, type: navigation, at: [20, 12, 0]}
+    - {id: cmp103, type: computation, at: [21, 12, 0]}
+    - {id: nav110, type: navigation, at: [22, 12, 0]}
+    - {id: nav111, type: navigation, at: [23, 12, 0]}
+    - {id: ctl108, type: controller, at: [24, 12, 0]}
+    - {id: cmp104, type: computation, at: [25, 12, 0]}
+    - {id: ctl109, type: controller, at: [26, 12, 0]}
+    - {id: nav112, type: navigation, at: [27, 12, 0]}
+    - {id: ctl110, type: controller, at: [28, 12, 0]}
+    - {id: pwr088, type: power, at: [29, 12, 0]}
+    - {id: pwr089, type: power, at: [30, 12, 0]}
+    - {id: ctl111, type: controller, at: [31, 12, 0]}
+    - {id: nav113, type: navigation, at: [0, 13, 0]}
+    - {id: pwr090, type: power, at: [1, 13, 0]}
+    - {id: pwr091, type: power, at: [2, 13, 0]}
+    - {id: ctl112, type: controller, at: [3, 13, 0]}
+    - {id: cmp105, type: computation, at: [4, 13, 0]}
+    - {id: ctl113, type: controller, at: [5, 13, 0]}
+    - {id: ctl114, type: controller, at: [6, 13, 0]}
+    - {id: cmp106, type: computation, at: [7, 13, 0]}
+    - {id: pwr092, type: power, at: [8, 13, 0]}
+    - {id: pwr093, type: power, at: [9, 13, 0]}
+    - {id: ctl115, type: controller, at: [10, 13, 0]}
+    - {id: ctl116, type: controller, at: [11, 13, 0]}
+    - {id: cmp107, type: computation, at: [12, 13, 0]}
+    - {id: ctl117, type: controller, at: [13, 13, 0]}
+    - {id: ctl118, type: controller, at: [14, 13, 0]}
+    - {id: ctl119, type: controller, at: [15, 13, 0]}
+    - {id: cmp108, type: computation, at: [16, 13, 0]}
+    - {id: nav114, type: navigation, at: [17, 13, 0]}
+    - {id: pwr094, type: power, at: [18, 13, 0]}
+    - {id: ctl120, type: controller, at: [19, 13, 0]}
+    - {id: ctl121, type: controller, at: [20, 13, 0]}
+    - {id: pwr095, type: power, at: [21, 13, 0]}
+    - {id: ctl122, type: controller, at: [22, 13, 0]}
+    - {id: ctl123, type: controller, at: [23, 13, 0]}
+    - {id: cmp109, type: computation, at: [24, 13, 0]}
+    - {id: nav115, type: navigation, at: [25, 13, 0]}
+    - {id: ctl124, type: controller, at: [26, 13, 0]}
+    - {id: cmp110, type: computation, at: [27, 13, 0]}
+    - {id: ctl125, type: controller, at: [28, 13, 0]}
+    - {id: ctl126, type: controller, at: [29, 13, 0]}
+    - {id: pwr096, type: power, at: [30, 13, 0]}
+    - {id: pwr097, type: power, at: [31, 13, 0]}
+    - {id: nav116, type: navigation, at: [0, 14, 0]}
+    - {id: nav117, type: navigation, at: [1, 14, 0]}
+    - {id: pwr098, type: power, at: [2, 14, 0]}
+    - {id: cmp111, type: computation, at: [3, 14, 0]}
+    - {id: pwr099, type: power, at: [4, 14, 0]}
+    - {id: nav118, type: navigation, at: [5, 14, 0]}
+    - {id: ctl127, type: controller, at: [6, 14, 0]}
+    - {id: ctl128, type: controller, at: [7, 14, 0]}
+    - {id: cmp112, type: computation, at: [8, 14, 0]}
+    - {id: nav119, type: navigation, at: [9, 14, 0]}
+    - {id: ctl129, type: controller, at: [10, 14, 0]}
+    - {id: ctl130, type: controller, at: [11, 14, 0]}
+    - {id: cmp113, type: computation, at: [12, 14, 0]}
+    - {id: cmp114, type: computation, at: [13, 14, 0]}
+    - {id: ctl131, type: controller, at: [14, 14, 0]}
+    - {id: pwr100, type: power, at: [15, 14, 0]}
+    - {id: pwr101, type: power, at: [16, 14, 0]}
+    - {id: ctl132, type: controller, at: [17, 14, 0]}
+    - {id: ctl133, type: controller, at: [18, 14, 0]}
+    - {id: pwr102, type: power, at: [19, 14, 0]}
+    - {id: nav120, type: navigation, at: [20, 14, 0]}
+    - {id: cmp115, type: computation, at: [21, 14, 0]}
+    - {id: pwr103, type: power, at: [22, 14, 0]}
+    - {id: cmp116, type: computation, at: [23, 14, 0]}
+    - {id: ctl134, type: controller, at: [24, 14, 0]}
+    - {id: ctl135, type: controller, at: [25, 14, 0]}
+    - {id: cmp117, type: computation, at: [26, 14, 0]}
+    - {id: nav121, type: navigation, at: [27, 14, 0]}
+    - {id: nav122, type: navigation, at: [28, 14, 0]}
+    - {id: cmp118, type: computation, at: [29, 14, 0]}
+    - {id: ctl136, type: controller, at: [30, 14, 0]}
+    - {id: cmp119, type: computation, at: [31, 14, 0]}
+    - {id: pwr104, type: power, at: [0, 15, 0]}
+    - {id: nav123, type: navigation, at: [1, 15, 0]}
+    - {id: nav124, type: navigation, at: [2, 15, 0]}
+    - {id: pwr105, type: power, at: [3, 15, 0]}
+    - {id: cmp120, type: computation, at: [4, 15, 0]}
+    - {id: pwr106, type: power, at: [5, 15, 0]}
+    - {id: nav125, type: navigation, at: [6, 15, 0]}
+    - {id: ctl137, type: controller, at: [7, 15, 0]}
+    - {id: pwr107, type: power, at: [8, 15, 0]}
+    - {id: cmp121, type: computation, at: [9, 15, 0]}
+    - {id: ctl138, type: controller, at: [10, 15, 0]}
+    - {id: nav126, type: navigation, at: [11, 15, 0]}
+    - {id: ctl139, type: controller, at: [12, 15, 0]}
+    - {id: ctl140, type: controller, at: [13, 15, 0]}
+    - {id: nav127, type: navigation, at: [14, 15, 0]}
+    - {id: nav128, type: navigation, at: [15, 15, 0]}
+    - {id: nav129, type: navigation, at: [16, 15, 0]}
+    - {id: pwr108, type: power, at: [17, 15, 0]}
+    - {id: ctl141, type: controller, at: [18, 15, 0]}
+    - {id: nav130, type: navigation, at: [19, 15, 0]}
+    - {id: nav131, type: navigation, at: [20, 15, 0]}
+    - {id: ctl142, type: controller, at: [21, 15, 0]}
+    - {id: nav132, type: navigation, at: [22, 15, 0]}
+    - {id: cmp122, type: computation, at: [23, 15, 0]}
+    - {id: cmp123, type: computation, at: [24, 15, 0]}
+    - {id: ctl143, type: controller, at: [25, 15, 0]}
+    - {id: cmp124, type: computation, at: [26, 15, 0]}
+    - {id: pwr109, type: power, at: [27, 15, 0]}
+    - {id: pwr110, type: power, at: [28, 15, 0]}
+    - {id: pwr111, type: power, at: [29, 15, 0]}
+    - {id: pwr112, type: power, at: [30, 15, 0]}
+    - {id: cmp125, type: computation, at: [31, 15, 0]}
+  arm: [{cell: ctl001, face: +z}, {cell: cmp001, face: +z}]
+expected:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {type: computation, at: [0, 0, 0]}
+    - {type: computation, at: [1, 0, 0]}
+    - {type: navigation, at: [2, 0, 0]}
+    - {type: power, at: [3, 0, 0]}
+    - {type: controller, at: [4, 0, 0]}
+    - {type: computation, at: [5, 0, 0]}
+    - {type: controller, at: [6, 0, 0]}
+    - {type: navigation, at: [7, 0, 0]}
+    - {type: navigation, at: [0, 1, 0]}
+    - {type: power, at: [1, 1, 0]}
+    - {type: controller, at: [2, 1, 0]}
+    - {type: power, at: [3, 1, 0]}
+    - {type: navigation, at: [4, 1, 0]}
+    - {type: power, at: [5, 1, 0]}
+    - {type: power, at: [6, 1, 0]}
+    - {type: controller, at: [7, 1, 0]}
+    - {type: navigation, at: [0, 2, 0]}
+    - {type: controller, at: [1, 2, 0]}
+    - {type: navigation, at: [2, 2, 0]}
+    - {type: power, at: [3, 2, 0]}
+    - {type: controller, at: [4, 2, 0]}
+    - {type: computation, at: [5, 2, 0]}
+    - {type: controller, at: [6, 2, 0]}
+    - {type: navigation, at: [7, 2, 0]}
+    - {type: power, at: [0, 3, 0]}
+    - {type: controller, at: [1, 3, 0]}
+    - {type: power, at: [2, 3, 0]}
+    - {type: power, at: [3, 3, 0]}
+    - {type: controller, at: [4, 3, 0]}
+    - {type: controller, at: [5, 3, 0]}
+    - {type: controller, at: [6, 3, 0]}
+    - {type: navigation, at: [7, 3, 0]}
+    - {type: computation, at: [0, 4, 0]}
+    - {type: computation, at: [1, 4, 0]}
+    - {type: controller, at: [2, 4, 0]}
+    - {type: controller, at: [3, 4, 0]}
+    - {type: computation, at: [4, 4, 0]}
+    - {type: computation, at: [5, 4, 0]}
+    - {type: computation, at: [6, 4, 0]}
+    - {type: navigation, at: [7, 4, 0]}
+    - {type: computation, at: [0, 5, 0]}
+    - {type: computation, at: [1, 5, 0]}
+    - {type: computation, at: [2, 5, 0]}
+    - {type: computation, at: [3, 5, 0]}
+    - {type: navigation, at: [4, 5, 0]}
+    - {type: computation, at: [5, 5, 0]}
+    - {type: controller, at: [6, 5, 0]}
+    - {type: controller, at: [7, 5, 0]}
+    - {type: controller, at: [0, 6, 0]}
+    - {type: computation, at: [1, 6, 0]}
+    - {type: computation, at: [2, 6, 0]}
+    - {type: power, at: [3, 6, 0]}
+    - {type: computation, at: [4, 6, 0]}
+    - {type: power, at: [5, 6, 0]}
+    - {type: computation, at: [6, 6, 0]}
+    - {type: navigation, at: [7, 6, 0]}
+    - {type: power, at: [0, 7, 0]}
+    - {type: computation, at: [1, 7, 0]}
+    - {type: power, at: [2, 7, 0]}
+    - {type: power, at: [3, 7, 0]}
+    - {type: navigation, at: [4, 7, 0]}
+    - {type: computation, at: [5, 7, 0]}
+    - {type: controller, at: [6, 7, 0]}
+    - {type: computation, at: [7, 7, 0]}
+    - {type: controller, at: [0, 0, 1]}
+    - {type: computation, at: [1, 0, 1]}
+    - {type: computation, at: [2, 0, 1]}
+    - {type: controller, at: [3, 0, 1]}
+    - {type: navigation, at: [4, 0, 1]}
+    - {type: computation, at: [5, 0, 1]}
+    - {type: power, at: [6, 0, 1]}
+    - {type: computation, at: [7, 0, 1]}
+    - {type: power, at: [0, 1, 1]}
+    - {type: computation, at: [1, 1, 1]}
+    - {type: computation, at: [2, 1, 1]}
+    - {type: navigation, at: [3, 1, 1]}
+    - {type: navigation, at: [4, 1, 1]}
+    - {type: computation, at: [5, 1, 1]}
+    - {type: power, at: [6, 1, 1]}
+    - {type: controller, at: [7, 1, 1]}
+    - {type: computation, at: [0, 2, 1]}
+    - {type: navigation, at: [1, 2, 1]}
+    - {type: navigation, at: [2, 2, 1]}
+    - {type: controller, at: [3, 2, 1]}
+    - {type: controller, at: [4, 2, 1]}
+    - {type: controller, at: [5, 2, 1]}
+    - {type: navigation, at: [6, 2, 1]}
+    - {type: controller, at: [7, 2, 1]}
+    - {type: controller, at: [0, 3, 1]}
+    - {type: navigation, at: [1, 3, 1]}
+    - {type: computation, at: [2, 3, 1]}
+    - {type: controller, at: [3, 3, 1]}
+    - {type: navigation, at: [4, 3, 1]}
+    - {type: navigation, at: [5, 3, 1]}
+    - {type: power, at: [6, 3, 1]}
+    - {type: power, at: [7, 3, 1]}
+    - {type: computation, at: [0, 4, 1]}
+    - {type: computation, at: [1, 4, 1]}
+    - {type: navigation, at: [2, 4, 1]}
+    - {type: navigation, at: [3, 4, 1]}
+    - {type: computation, at: [4, 4, 1]}
+    - {type: navigation, at: [5, 4, 1]}
+    - {type: computation, at: [6, 4, 1]}
+    - {type: navigation, at: [7, 4, 1]}
+    - {type: controller, at: [0, 5, 1]}
+    - {type: controller, at: [1, 5, 1]}
+    - {type: power, at: [2, 5, 1]}
+    - {type: computation, at: [3, 5, 1]}
+    - {type: computation, at: [4, 5, 1]}
+    - {type: navigation, at: [5, 5, 1]}
+    - {type: navigation, at: [6, 5, 1]}
+    - {type: controller, at: [7, 5, 1]}
+    - {type: navigation, at: [0, 6, 1]}
+    - {type: power, at: [1, 6, 1]}
+    - {type: controller, at: [2, 6, 1]}
+    - {type: navigation, at: [3, 6, 1]}
+    - {type: power, at: [4, 6, 1]}
+    - {type: power, at: [5, 6, 1]}
+    - {type: navigation, at: [6, 6, 1]}
+    - {type: navigation, at: [7, 6, 1]}
+    - {type: computation, at: [0, 7, 1]}
+    - {type: controller, at: [1, 7, 1]}
+    - {type: power, at: [2, 7, 1]}
+    - {type: navigation, at: [3, 7, 1]}
+    - {type: power, at: [4, 7, 1]}
+    - {type: controller, at: [5, 7, 1]}
+    - {type: power, at: [6, 7, 1]}
+    - {type: power, at: [7, 7, 1]}
+    - {type: controller, at: [0, 0, 2]}
+    - {type: navigation, at: [1, 0, 2]}
+    - {type: power, at: [2, 0, 2]}
+    - {type: navigation, at: [3, 0, 2]}
+    - {type: computation, at: [4, 0, 2]}
+    - {type: controller, at: [5, 0, 2]}
+    - {type: navigation, at: [6, 0, 2]}
+    - {type: computation, at: [7, 0, 2]}
+    - {type: controller, at: [0, 1, 2]}
+    - {type: computation, at: [1, 1, 2]}
+    - {type: controller, at: [2, 1, 2]}
+    - {type: navigation, at: [3, 1, 2]}
+    - {type: controller, at: [4, 1, 2]}
+    - {type: navigation, at: [5, 1, 2]}
+    - {type: controller, at: [6, 1, 2]}
+    - {type: computation, at: [7, 1, 2]}
+    - {type: navigation, at: [0, 2, 2]}
+    - {type: power, at: [1, 2, 2]}
+    - {type: computation, at: [2, 2, 2]}
+    - {type: controller, at: [3, 2, 2]}
+    - {type: computation, at: [4, 2, 2]}
+    - {type: power, at: [5, 2, 2]}
+    - {type: computation, at: [6, 2, 2]}
+    - {type: controller, at: [7, 2, 2]}
+    - {type: controller, at: [0, 3, 2]}
+    - {type: computation, at: [1, 3, 2]}
+    - {type: navigation, at: [2, 3, 2]}
+    - {type: power, at: [3, 3, 2]}
+    - {type: computation, at: [4, 3, 2]}
+    - {type: computation, at: [5, 3, 2]}
+    - {type: computation, at: [6, 3, 2]}
+    - {type: computation, at: [7, 3, 2]}
+    - {type: computation, at: [0, 4, 2]}
+    - {type: power, at: [1, 4, 2]}
+    - {type: controller, at: [2, 4, 2]}
+    - {type: power, at: [3, 4, 2]}
+    - {type: controller, at: [4, 4, 2]}
+    - {type: power, at: [5, 4, 2]}
+    - {type: power, at: [6, 4, 2]}
+    - {type: navigation, at: [7, 4, 2]}
+    - {type: computation, at: [0, 5, 2]}
+    - {type: computation, at: [1, 5, 2]}
+    - {type: computation, at: [2, 5, 2]}
+    - {type: power, at: [3, 5, 2]}
+    - {type: controller, at: [4, 5, 2]}
+    - {type: navigation, at: [5, 5, 2]}
+    - {type: controller, at: [6, 5, 2]}
+    - {type: power, at: [7, 5, 2]}
+    - {type: navigation, at: [0, 6, 2]}
+    - {type: power, at: [1, 6, 2]}
+    - {type: computation, at: [2, 6, 2]}
+    - {type: power, at: [3, 6, 2]}
+    - {type: power, at: [4, 6, 2]}
+    - {type: power, at: [5, 6, 2]}
+    - {type: controller, at: [6, 6, 2]}
+    - {type: controller, at: [7, 6, 2]}
+    - {type: controller, at: [0, 7, 2]}
+    - {type: computation, at: [1, 7, 2]}
+    - {type: controller, at: [2, 7, 2]}
+    - {type: controller, at: [3, 7, 2]}
+    - {type: power, at: [4, 7, 2]}
+    - {type: computation, at: [5, 7, 2]}
+    - {type: controller, at: [6, 7, 2]}
+    - {type: controller, at: [7, 7, 2]}
+    - {type: controller, at: [0, 0, 3]}
+    - {type: controller, at: [1, 0, 3]}
+    - {type: navigation, at: [2, 0, 3]}
+    - {type: controller, at: [3, 0, 3]}
+    - {type: computation, at: [4, 0, 3]}
+    - {type: controller, at: [5, 0, 3]}
+    - {type: controller, at: [6, 0, 3]}
+    - {type: computation, at: [7, 0, 3]}
+    - {type: computation, at: [0, 1, 3]}
+    - {type: power, at: [1, 1, 3]}
+    - {type: controller, at: [2, 1, 3]}
+    - {type: navigation, at: [3, 1, 3]}
+    - {type: controller, at: [4, 1, 3]}
+    - {type: navigation, at: [5, 1, 3]}
+    - {type: computation, at: [6, 1, 3]}
+    - {type: power, at: [7, 1, 3]}
+    - {type: power, at: [0, 2, 3]}
+    - {type: power, at: [1, 2, 3]}
+    - {type: power, at: [2, 2, 3]}
+    - {type: computation, at: [3, 2, 3]}
+    - {type: navigation, at: [4, 2, 3]}
+    - {type: navigation, at: [5, 2, 3]}
+    - {type: navigation, at: [6, 2, 3]}
+    - {type: computation, at: [7, 2, 3]}
+    - {type: navigation, at: [0, 3, 3]}
+    - {type: navigation, at: [1, 3, 3]}
+    - {type: controller, at: [2, 3, 3]}
+    - {type: computation, at: [3, 3, 3]}
+    - {type: power, at: [4, 3, 3]}
+    - {type: power, at: [5, 3, 3]}
+    - {type: power, at: [6, 3, 3]}
+    - {type: controller, at: [7, 3, 3]}
+    - {type: navigation, at: [0, 4, 3]}
+    - {type: power, at: [1, 4, 3]}
+    - {type: computation, at: [2, 4, 3]}
+    - {type: power, at: [3, 4, 3]}
+    - {type: computation, at: [4, 4, 3]}
+    - {type: computation, at: [5, 4, 3]}
+    - {type: power, at: [6, 4, 3]}
+    - {type: navigation, at: [7, 4, 3]}
+    - {type: controller, at: [0, 5, 3]}
+    - {type: power, at: [1, 5, 3]}
+    - {type: navigation, at: [2, 5, 3]}
+    - {type: computation, at: [3, 5, 3]}
+    - {type: power, at: [4, 5, 3]}
+    - {type: computation, at: [5, 5, 3]}
+    - {type: navigation, at: [6, 5, 3]}
+    - {type: navigation, at: [7, 5, 3]}
+    - {type: controller, at: [0, 6, 3]}
+    - {type: navigation, at: [1, 6, 3]}
+    - {type: navigation, at: [2, 6, 3]}
+    - {type: computation, at: [3, 6, 3]}
+    - {type: controller, at: [4, 6, 3]}
+    - {type: computation, at: [5, 6, 3]}
+    - {type: controller, at: [6, 6, 3]}
+    - {type: computation, at: [7, 6, 3]}
+    - {type: controller, at: [0, 7, 3]}
+    - {type: power, at: [1, 7, 3]}
+    - {type: power, at: [2, 7, 3]}
+    - {type: controller, at: [3, 7, 3]}
+    - {type: controller, at: [4, 7, 3]}
+    - {type: power, at: [5, 7, 3]}
+    - {type: navigation, at: [6, 7, 3]}
+    - {type: power, at: [7, 7, 3]}
+    - {type: navigation, at: [0, 0, 4]}
+    - {type: controller, at: [1, 0, 4]}
+    - {type: computation, at: [2, 0, 4]}
+    - {type: navigation, at: [3, 0, 4]}
+    - {type: controller, at: [4, 0, 4]}
+    - {type: navigation, at: [5, 0, 4]}
+    - {type: computation, at: [6, 0, 4]}
+    - {type: controller, at: [7, 0, 4]}
+    - {type: navigation, at: [0, 1, 4]}
+    - {type: controller, at: [1, 1, 4]}
+    - {type: power, at: [2, 1, 4]}
+    - {type: navigation, at: [3, 1, 4]}
+    - {type: power, at: [4, 1, 4]}
+    - {type: navigation, at: [5, 1, 4]}
+    - {type: navigation, at: [6, 1, 4]}
+    - {type: controller, at: [7, 1, 4]}
+    - {type: power, at: [0, 2, 4]}
+    - {type: power, at: [1, 2, 4]}
+    - {type: power, at: [2, 2, 4]}
+    - {type: navigation, at: [3, 2, 4]}
+    - {type: controller, at: [4, 2, 4]}
+    - {type: controller, at: [5, 2, 4]}
+    - {type: controller, at: [6, 2, 4]}
+    - {type: computation, at: [7, 2, 4]}
+    - {type: controller, at: [0, 3, 4]}
+    - {type: computation, at: [1, 3, 4]}
+    - {type: controller, at: [2, 3, 4]}
+    - {type: controller, at: [3, 3, 4]}
+    - {type: controller, at: [4, 3, 4]}
+    - {type: navigation, at: [5, 3, 4]}
+    - {type: power, at: [6, 3, 4]}
+    - {type: controller, at: [7, 3, 4]}
+    - {type: controller, at: [0, 4, 4]}
+    - {type: controller, at: [1, 4, 4]}
+    - {type: navigation, at: [2, 4, 4]}
+    - {type: computation, at: [3, 4, 4]}
+    - {type: computation, at: [4, 4, 4]}
+    - {type: controller, at: [5, 4, 4]}
+    - {type: navigation, at: [6, 4, 4]}
+    - {type: navigation, at: [7, 4, 4]}
+    - {type: computation, at: [0, 5, 4]}
+    - {type: power, at: [1, 5, 4]}
+    - {type: controller, at: [2, 5, 4]}
+    - {type: computation, at: [3, 5, 4]}
+    - {type: controller, at: [4, 5, 4]}
+    - {type: computation, at: [5, 5, 4]}
+    - {type: navigation, at: [6, 5, 4]}
+    - {type: controller, at: [7, 5, 4]}
+    - {type: power, at: [0, 6, 4]}
+    - {type: controller, at: [1, 6, 4]}
+    - {type: computation, at: [2, 6, 4]}
+    - {type: controller, at: [3, 6, 4]}
+    - {type: computation, at: [4, 6, 4]}
+    - {type: computation, at: [5, 6, 4]}
+    - {type: navigation, at: [6, 6, 4]}
+    - {type: controller, at: [7, 6, 4]}
+    - {type: computation, at: [0, 7, 4]}
+    - {type: controller, at: [1, 7, 4]}
+    - {type: navigation, at: [2, 7, 4]}
+    - {type: computation, at: [3, 7, 4]}
+    - {type: navigation, at: [4, 7, 4]}
+    - {type: navigation, at: [5, 7, 4]}
+    - {type: power, at: [6, 7, 4]}
+    - {type: power, at: [7, 7, 4]}
+    - {type: computation, at: [0, 0, 5]}
+    - {type: power, at: [1, 0, 5]}
+    - {type: controller, at: [2, 0, 5]}
+    - {type: controller, at: [3, 0, 5]}
+    - {type: controller, at: [4, 0, 5]}
+    - {type: navigation, at: [5, 0, 5]}
+    - {type: navigation, at: [6, 0, 5]}
+    - {type: navigation, at: [7, 0, 5]}
+    - {type: controller, at: [0, 1, 5]}
+    - {type: power, at: [1, 1, 5]}
+    - {type: navigation, at: [2, 1, 5]}
+    - {type: controller, at: [3, 1, 5]}
+    - {type: navigation, at: [4, 1, 5]}
+    - {type: navigation, at: [5, 1, 5]}
+    - {type: power, at: [6, 1, 5]}
+    - {type: navigation, at: [7, 1, 5]}
+    - {type: computation, at: [0, 2, 5]}
+    - {type: power, at: [1, 2, 5]}
+    - {type: power, at: [2, 2, 5]}
+    - {type: navigation, at: [3, 2, 5]}
+    - {type: controller, at: [4, 2, 5]}
+    - {type: navigation, at: [5, 2, 5]}
+    - {type: power, at: [6, 2, 5]}
+    - {type: controller, at: [7, 2, 5]}
+    - {type: navigation, at: [0, 3, 5]}
+    - {type: navigation, at: [1, 3, 5]}
+    - {type: computation, at: [2, 3, 5]}
+    - {type: navigation, at: [3, 3, 5]}
+    - {type: navigation, at: [4, 3, 5]}
+    - {type: power, at: [5, 3, 5]}
+    - {type: controller, at: [6, 3, 5]}
+    - {type: navigation, at: [7, 3, 5]}
+    - {type: computation, at: [0, 4, 5]}
+    - {type: power, at: [1, 4, 5]}
+    - {type: power, at: [2, 4, 5]}
+    - {type: controller, at: [3, 4, 5]}
+    - {type: controller, at: [4, 4, 5]}
+    - {type: controller, at: [5, 4, 5]}
+    - {type: computation, at: [6, 4, 5]}
+    - {type: computation, at: [7, 4, 5]}
+    - {type: computation, at: [0, 5, 5]}
+    - {type: controller, at: [1, 5, 5]}
+    - {type: controller, at: [2, 5, 5]}
+    - {type: navigation, at: [3, 5, 5]}
+    - {type: power, at: [4, 5, 5]}
+    - {type: navigation, at: [5, 5, 5]}
+    - {type: computation, at: [6, 5, 5]}
+    - {type: computation, at: [7, 5, 5]}
+    - {type: power, at: [0, 6, 5]}
+    - {type: computation, at: [1, 6, 5]}
+    - {type: navigation, at: [2, 6, 5]}
+    - {type: controller, at: [3, 6, 5]}
+    - {type: power, at: [4, 6, 5]}
+    - {type: navigation, at: [5, 6, 5]}
+    - {type: power, at: [6, 6, 5]}
+    - {type: navigation, at: [7, 6, 5]}
+    - {type: navigation, at: [0, 7, 5]}
+    - {type: controller, at: [1, 7, 5]}
+    - {type: controller, at: [2, 7, 5]}
+    - {type: computation, at: [3, 7, 5]}
+    - {type: navigation, at: [4, 7, 5]}
+    - {type: computation, at: [5, 7, 5]}
+    - {type: navigation, at: [6, 7, 5]}
+    - {type: controller, at: [7, 7, 5]}
+    - {type: power, at: [0, 0, 6]}
+    - {type: computation, at: [1, 0, 6]}
+    - {type: controller, at: [2, 0, 6]}
+    - {type: controller, at: [3, 0, 6]}
+    - {type: computation, at: [4, 0, 6]}
+    - {type: computation, at: [5, 0, 6]}
+    - {type: power, at: [6, 0, 6]}
+    - {type: computation, at: [7, 0, 6]}
+    - {type: power, at: [0, 1, 6]}
+    - {type: computation, at: [1, 1, 6]}
+    - {type: power, at: [2, 1, 6]}
+    - {type: controller, at: [3, 1, 6]}
+    - {type: navigation, at: [4, 1, 6]}
+    - {type: navigation, at: [5, 1, 6]}
+    - {type: controller, at: [6, 1, 6]}
+    - {type: navigation, at: [7, 1, 6]}
+    - {type: navigation, at: [0, 2, 6]}
+    - {type: computation, at: [1, 2, 6]}
+    - {type: computation, at: [2, 2, 6]}
+    - {type: navigation, at: [3, 2, 6]}
+    - {type: navigation, at: [4, 2, 6]}
+    - {type: power, at: [5, 2, 6]}
+    - {type: navigation, at: [6, 2, 6]}
+    - {type: navigation, at: [7, 2, 6]}
+    - {type: computation, at: [0, 3, 6]}
+    - {type: navigation, at: [1, 3, 6]}
+    - {type: computation, at: [2, 3, 6]}
+    - {type: navigation, at: [3, 3, 6]}
+    - {type: navigation, at: [4, 3, 6]}
+    - {type: computation, at: [5, 3, 6]}
+    - {type: navigation, at: [6, 3, 6]}
+    - {type: navigation, at: [7, 3, 6]}
+    - {type: computation, at: [0, 4, 6]}
+    - {type: computation, at: [1, 4, 6]}
+    - {type: power, at: [2, 4, 6]}
+    - {type: controller, at: [3, 4, 6]}
+    - {type: controller, at: [4, 4, 6]}
+    - {type: navigation, at: [5, 4, 6]}
+    - {type: controller, at: [6, 4, 6]}
+    - {type: controller, at: [7, 4, 6]}
+    - {type: controller, at: [0, 5, 6]}
+    - {type: navigation, at: [1, 5, 6]}
+    - {type: controller, at: [2, 5, 6]}
+    - {type: power, at: [3, 5, 6]}
+    - {type: power, at: [4, 5, 6]}
+    - {type: navigation, at: [5, 5, 6]}
+    - {type: controller, at: [6, 5, 6]}
+    - {type: controller, at: [7, 5, 6]}
+    - {type: navigation, at: [0, 6, 6]}
+    - {type: navigation, at: [1, 6, 6]}
+    - {type: computation, at: [2, 6, 6]}
+    - {type: controller, at: [3, 6, 6]}
+    - {type: controller, at: [4, 6, 6]}
+    - {type: computation, at: [5, 6, 6]}
+    - {type: controller, at: [6, 6, 6]}
+    - {type: controller, at: [7, 6, 6]}
+    - {type: computation, at: [0, 7, 6]}
+    - {type: computation, at: [1, 7, 6]}
+    - {type: power, at: [2, 7, 6]}
+    - {type: power, at: [3, 7, 6]}
+    - {type: computation, at: [4, 7, 6]}
+    - {type: power, at: [5, 7, 6]}
+    - {type: computation, at: [6, 7, 6]}
+    - {type: navigation, at: [7, 7, 6]}
+    - {type: navigation, at: [0, 0, 7]}
+    - {type: power, at: [1, 0, 7]}
+    - {type: power, at: [2, 0, 7]}
+    - {type: power, at: [3, 0, 7]}
+    - {type: computation, at: [4, 0, 7]}
+    - {type: navigation, at: [5, 0, 7]}
+    - {type: computation, at: [6, 0, 7]}
+    - {type: navigation, at: [7, 0, 7]}
+    - {type: computation, at: [0, 1, 7]}
+    - {type: power, at: [1, 1, 7]}
+    - {type: navigation, at: [2, 1, 7]}
+    - {type: power, at: [3, 1, 7]}
+    - {type: navigation, at: [4, 1, 7]}
+    - {type: controller, at: [5, 1, 7]}
+    - {type: power, at: [6, 1, 7]}
+    - {type: navigation, at: [7, 1, 7]}
+    - {type: navigation, at: [0, 2, 7]}
+    - {type: navigation, at: [1, 2, 7]}
+    - {type: controller, at: [2, 2, 7]}
+    - {type: navigation, at: [3, 2, 7]}
+    - {type: controller, at: [4, 2, 7]}
+    - {type: power, at: [5, 2, 7]}
+    - {type: navigation, at: [6, 2, 7]}
+    - {type: power, at: [7, 2, 7]}
+    - {type: controller, at: [0, 3, 7]}
+    - {type: controller, at: [1, 3, 7]}
+    - {type: computation, at: [2, 3, 7]}
+    - {type: power, at: [3, 3, 7]}
+    - {type: power, at: [4, 3, 7]}
+    - {type: power, at: [5, 3, 7]}
+    - {type: controller, at: [6, 3, 7]}
+    - {type: power, at: [7, 3, 7]}
+    - {type: computation, at: [0, 4, 7]}
+    - {type: controller, at: [1, 4, 7]}
+    - {type: controller, at: [2, 4, 7]}
+    - {type: controller, at: [3, 4, 7]}
+    - {type: power, at: [4, 4, 7]}
+    - {type: power, at: [5, 4, 7]}
+    - {type: controller, at: [6, 4, 7]}
+    - {type: computation, at: [7, 4, 7]}
+    - {type: controller, at: [0, 5, 7]}
+    - {type: controller, at: [1, 5, 7]}
+    - {type: power, at: [2, 5, 7]}
+    - {type: power, at: [3, 5, 7]}
+    - {type: power, at: [4, 5, 7]}
+    - {type: controller, at: [5, 5, 7]}
+    - {type: navigation, at: [6, 5, 7]}
+    - {type: navigation, at: [7, 5, 7]}
+    - {type: navigation, at: [0, 6, 7]}
+    - {type: power, at: [1, 6, 7]}
+    - {type: power, at: [2, 6, 7]}
+    - {type: navigation, at: [3, 6, 7]}
+    - {type: computation, at: [4, 6, 7]}
+    - {type: controller, at: [5, 6, 7]}
+    - {type: computation, at: [6, 6, 7]}
+    - {type: computation, at: [7, 6, 7]}
+    - {type: navigation, at: [0, 7, 7]}
+    - {type: controller, at: [1, 7, 7]}
+    - {type: controller, at: [2, 7, 7]}
+    - {type: computation, at: [3, 7, 7]}
+    - {type: controller, at: [4, 7, 7]}
+    - {type: controller, at: [5, 7, 7]}
+    - {type: navigation, at: [6, 7, 7]}
+    - {type: controller, at: [7, 7, 7]}
+placement: free

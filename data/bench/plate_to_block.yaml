@@ -1,0 +1,273 @@
+# 128 cells: a 16 x 8 plate into an 8 x 4 x 4 block
+# Written by scripts/make_bench_suite.py; do not edit by hand.
+format: cellsat-problem
+version: 1
+name: plate_to_block
+initial:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {id: ctl001, type: controller, at: [0, 0, 0]}
+    - {id: nav001, type: navigation, at: [1, 0, 0]}
+    - {id: cmp001, type: computation, at: [2, 0, 0]}
+    - {id: pwr001, type: power, at: [3, 0, 0]}
+    - {id: cmp002, type: computation, at: [4, 0, 0]}
+    - {id: pwr002, type: power, at: [5, 0, 0]}
+    - {id: ctl002, type: controller, at: [6, 0, 0]}
+    - {id: nav002, type: navigation, at: [7, 0, 0]}
+    - {id: ctl003, type: controller, at: [8, 0, 0]}
+    - {id: ctl004, type: controller, at: [9, 0, 0]}
+    - {id: pwr003, type: power, at: [10, 0, 0]}
+    - {id: cmp003, type: computation, at: [11, 0, 0]}
+    - {id: nav003, type: navigation, at: [12, 0, 0]}
+    - {id: pwr004, type: power, at: [13, 0, 0]}
+    - {id: cmp004, type: computation, at: [14, 0, 0]}
+    - {id: nav004, type: navigation, at: [15, 0, 0]}
+    - {id: nav005, type: navigation, at: [0, 1, 0]}
+    - {id: cmp005, type: computation, at: [1, 1, 0]}
+    - {id: nav006, type: navigation, at: [2, 1, 0]}
+    - {id: cmp006, type: computation, at: [3, 1, 0]}
+    - {id: cmp007, type: computation, at: [4, 1, 0]}
+    - {id: cmp008, type: computation, at: [5, 1, 0]}
+    - {id: pwr005, type: power, at: [6, 1, 0]}
+    - {id: ctl005, type: controller, at: [7, 1, 0]}
+    - {id: ctl006, type: controller, at: [8, 1, 0]}
+    - {id: nav007, type: navigation, at: [9, 1, 0]}
+    - {id: ctl007, type: controller, at: [10, 1, 0]}
+    - {id: pwr006, type: power, at: [11, 1, 0]}
+    - {id: ctl008, type: controller, at: [12, 1, 0]}
+    - {id: cmp009, type: computation, at: [13, 1, 0]}
+    - {id: ctl009, type: controller, at: [14, 1, 0]}
+    - {id: pwr007, type: power, at: [15, 1, 0]}
+    - {id: cmp010, type: computation, at: [0, 2, 0]}
+    - {id: pwr008, type: power, at: [1, 2, 0]}
+    - {id: nav008, type: navigation, at: [2, 2, 0]}
+    - {id: pwr009, type: power, at: [3, 2, 0]}
+    - {id: nav009, type: navigation, at: [4, 2, 0]}
+    - {id: cmp011, type: computation, at: [5, 2, 0]}
+    - {id: cmp012, type: computation, at: [6, 2, 0]}
+    - {id: pwr010, type: power, at: [7, 2, 0]}
+    - {id: ctl010, type: controller, at: [8, 2, 0]}
+    - {id: ctl011, type: controller, at: [9, 2, 0]}
+    - {id: pwr011, type: power, at: [10, 2, 0]}
+    - {id: pwr012, type: power, at: [11, 2, 0]}
+    - {id: cmp013, type: computation, at: [12, 2, 0]}
+    - {id: nav010, type: navigation, at: [13, 2, 0]}
+    - {id: cmp014, type: computation, at: [14, 2, 0]}
+    - {id: pwr013, type: power, at: [15, 2, 0]}
+    - {id: pwr014, type: power, at: [0, 3, 0]}
+    - {id: nav011, type: navigation, at: [1, 3, 0]}
+    - {id: ctl012, type: controller, at: [2, 3, 0]}
+    - {id: pwr015, type: power, at: [3, 3, 0]}
+    - {id: cmp015, type: computation, at: [4, 3, 0]}
+    - {id: pwr016, type: power, at: [5, 3, 0]}
+    - {id: pwr017, type: power, at: [6, 3, 0]}
+    - {id: cmp016, type: computation, at: [7, 3, 0]}
+    - {id: pwr018, type: power, at: [8, 3, 0]}
+    - {id: nav012, type: navigation, at: [9, 3, 0]}
+    - {id: pwr019, type: power, at: [10, 3, 0]}
+    - {id: cmp017, type: computation, at: [11, 3, 0]}
+    - {id: pwr020, type: power, at: [12, 3, 0]}
+    - {id: cmp018, type: computation, at: [13, 3, 0]}
+    - {id: pwr021, type: power, at: [14, 3, 0]}
+    - {id: ctl013, type: controller, at: [15, 3, 0]}
+    - {id: pwr022, type: power, at: [0, 4, 0]}
+    - {id: nav013, type: navigation, at: [1, 4, 0]}
+    - {id: nav014, type: navigation, at: [2, 4, 0]}
+    - {id: pwr023, type: power, at: [3, 4, 0]}
+    - {id: cmp019, type: computation, at: [4, 4, 0]}
+    - {id: ctl014, type: controller, at: [5, 4, 0]}
+    - {id: pwr024, type: power, at: [6, 4, 0]}
+    - {id: ctl015, type: controller, at: [7, 4, 0]}
+    - {id: cmp020, type: computation, at: [8, 4, 0]}
+    - {id: ctl016, type: controller, at: [9, 4, 0]}
+    - {id: ctl017, type: controller, at: [10, 4, 0]}
+    - {id: ctl018, type: controller, at: [11, 4, 0]}
+    - {id: cmp021, type: computation, at: [12, 4, 0]}
+    - {id: cmp022, type: computation, at: [13, 4, 0]}
+    - {id: ctl019, type: controller, at: [14, 4, 0]}
+    - {id: nav015, type: navigation, at: [15, 4, 0]}
+    - {id: pwr025, type: power, at: [0, 5, 0]}
+    - {id: pwr026, type: power, at: [1, 5, 0]}
+    - {id: cmp023, type: computation, at: [2, 5, 0]}
+    - {id: cmp024, type: computation, at: [3, 5, 0]}
+    - {id: ctl020, type: controller, at: [4, 5, 0]}
+    - {id: nav016, type: navigation, at: [5, 5, 0]}
+    - {id: nav017, type: navigation, at: [6, 5, 0]}
+    - {id: pwr027, type: power, at: [7, 5, 0]}
+    - {id: cmp025, type: computation, at: [8, 5, 0]}
+    - {id: pwr028, type: power, at: [9, 5, 0]}
+    - {id: cmp026, type: computation, at: [10, 5, 0]}
+    - {id: pwr029, type: power, at: [11, 5, 0]}
+    - {id: cmp027, type: computation, at: [12, 5, 0]}
+    - {id: cmp028, type: computation, at: [13, 5, 0]}
+    - {id: pwr030, type: power, at: [14, 5, 0]}
+    - {id: cmp029, type: computation, at: [15, 5, 0]}
+    - {id: nav018, type: navigation, at: [0, 6, 0]}
+    - {id: cmp030, type: computation, at: [1, 6, 0]}
+    - {id: ctl021, type: controller, at: [2, 6, 0]}
+    - {id: ctl022, type: controller, at: [3, 6, 0]}
+    - {id: ctl023, type: controller, at: [4, 6, 0]}
+    - {id: nav019, type: navigation, at: [5, 6, 0]}
+    - {id: pwr031, type: power, at: [6, 6, 0]}
+    - {id: ctl024, type: controller, at: [7, 6, 0]}
+    - {id: pwr032, type: power, at: [8, 6, 0]}
+    - {id: ctl025, type: controller, at: [9, 6, 0]}
+    - {id: pwr033, type: power, at: [10, 6, 0]}
+    - {id: ctl026, type: controller, at: [11, 6, 0]}
+    - {id: pwr034, type: power, at: [12, 6, 0]}
+    - {id: cmp031, type: computation, at: [13, 6, 0]}
+    - {id: cmp032, type: computation, at: [14, 6, 0]}
+    - {id: nav020, type: navigation, at: [15, 6, 0]}
+    - {id: nav021, type: navigation, at: [0, 7, 0]}
+    - {id: ctl027, type: controller, at: [1, 7, 0]}
+    - {id: nav022, type: navigation, at: [2, 7, 0]}
+    - {id: nav023, type: navigation, at: [3, 7, 0]}
+    - {id: nav024, type: navigation, at: [4, 7, 0]}
+    - {id: pwr035, type: power, at: [5, 7, 0]}
+    - {id: cmp033, type: computation, at: [6, 7, 0]}
+    - {id: ctl028, type: controller, at: [7, 7, 0]}
+    - {id: pwr036, type: power, at: [8, 7, 0]}
+    - {id: ctl029, type: controller, at: [9, 7, 0]}
+    - {id: ctl030, type: controller, at: [10, 7, 0]}
+    - {id: pwr037, type: power, at: [11, 7, 0]}
+    - {id: ctl031, type: controller, at: [12, 7, 0]}
+    - {id: cmp034, type: computation, at: [13, 7, 0]}
+    - {id: cmp035, type: computation, at: [14, 7, 0]}
+    - {id: cmp036, type: computation, at: [15, 7, 0]}
+  arm: [{cell: ctl001, face: +z}, {cell: cmp001, face: +z}]
+expected:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {id: ctl001, type: controller, at: [0, 0, 0]}
+    - {id: pwr001, type: power, at: [1, 0, 0]}
+    - {id: ctl002, type: controller, at: [2, 0, 0]}
+    - {id: cmp001, type: computation, at: [3, 0, 0]}
+    - {id: cmp002, type: computation, at: [4, 0, 0]}
+    - {type: controller, at: [5, 0, 0]}
+    - {id: pwr002, type: power, at: [6, 0, 0]}
+    - {type: computation, at: [7, 0, 0]}
+    - {type: power, at: [0, 1, 0]}
+    - {type: controller, at: [1, 1, 0]}
+    - {type: computation, at: [2, 1, 0]}
+    - {type: power, at: [3, 1, 0]}
+    - {type: power, at: [4, 1, 0]}
+    - {type: computation, at: [5, 1, 0]}
+    - {type: computation, at: [6, 1, 0]}
+    - {type: computation, at: [7, 1, 0]}
+    - {type: controller, at: [0, 2, 0]}
+    - {type: controller, at: [1, 2, 0]}
+    - {id: nav001, type: navigation, at: [2, 2, 0]}
+    - {id: nav002, type: navigation, at: [3, 2, 0]}
+    - {type: power, at: [4, 2, 0]}
+    - {type: power, at: [5, 2, 0]}
+    - {type: power, at: [6, 2, 0]}
+    - {type: power, at: [7, 2, 0]}
+    - {type: controller, at: [0, 3, 0]}
+    - {type: navigation, at: [1, 3, 0]}
+    - {type: navigation, at: [2, 3, 0]}
+    - {type: computation, at: [3, 3, 0]}
+    - {type: power, at: [4, 3, 0]}
+    - {type: power, at: [5, 3, 0]}
+    - {type: navigation, at: [6, 3, 0]}
+    - {type: computation, at: [7, 3, 0]}
+    - {type: computation, at: [0, 0, 1]}
+    - {type: computation, at: [1, 0, 1]}
+    - {type: computation, at: [2, 0, 1]}
+    - {type: navigation, at: [3, 0, 1]}
+    - {type: controller, at: [4, 0, 1]}
+    - {type: power, at: [5, 0, 1]}
+    - {type: navigation, at: [6, 0, 1]}
+    - {type: computation, at: [7, 0, 1]}
+    - {type: power, at: [0, 1, 1]}
+    - {type: computation, at: [1, 1, 1]}
+    - {type: controller, at: [2, 1, 1]}
+    - {type: power, at: [3, 1, 1]}
+    - {type: power, at: [4, 1, 1]}
+    - {type: computation, at: [5, 1, 1]}
+    - {type: controller, at: [6, 1, 1]}
+    - {type: computation, at: [7, 1, 1]}
+    - {type: power, at: [0, 2, 1]}
+    - {type: computation, at: [1, 2, 1]}
+    - {type: computation, at: [2, 2, 1]}
+    - {type: navigation, at: [3, 2, 1]}
+    - {type: controller, at: [4, 2, 1]}
+    - {type: power, at: [5, 2, 1]}
+    - {type: controller, at: [6, 2, 1]}
+    - {type: navigation, at: [7, 2, 1]}
+    - {type: computation, at: [0, 3, 1]}
+    - {type: power, at: [1, 3, 1]}
+    - {type: controller, at: [2, 3, 1]}
+    - {type: power, at: [3, 3, 1]}
+    - {type: power, at: [4, 3, 1]}
+    - {type: controller, at: [5, 3, 1]}
+    - {type: navigation, at: [6, 3, 1]}
+    - {type: computation, at: [7, 3, 1]}
+    - {type: power, at: [0, 0, 2]}
+    - {type: computation, at: [1, 0, 2]}
+    - {type: controller, at: [2, 0, 2]}
+    - {type: computation, at: [3, 0, 2]}
+    - {type: navigation, at: [4, 0, 2]}
+    - {type: power, at: [5, 0, 2]}
+    - {type: computation, at: [6, 0, 2]}
+    - {type: power, at: [7, 0, 2]}
+    - {type: computation, at: [0, 1, 2]}
+    - {type: navigation, at: [1, 1, 2]}
+    - {type: controller, at: [2, 1, 2]}
+    - {type: power, at: [3, 1, 2]}
+    - {type: computation, at: [4, 1, 2]}
+    - {type: computation, at: [5, 1, 2]}
+    - {type: controller, at: [6, 1, 2]}
+    - {type: navigation, at: [7, 1, 2]}
+    - {type: controller, at: [0, 2, 2]}
+    - {type: navigation, at: [1, 2, 2]}
+    - {type: power, at: [2, 2, 2]}
+    - {type: computation, at: [3, 2, 2]}
+    - {type: controller, at: [4, 2, 2]}
+    - {type: power, at: [5, 2, 2]}
+    - {type: power, at: [6, 2, 2]}
+    - {type: controller, at: [7, 2, 2]}
+    - {type: computation, at: [0, 3, 2]}
+    - {type: controller, at: [1, 3, 2]}
+    - {type: controller, at: [2, 3, 2]}
+    - {type: power, at: [3, 3, 2]}
+    - {type: controller, at: [4, 3, 2]}
+    - {type: controller, at: [5, 3, 2]}
+    - {type: navigation, at: [6, 3, 2]}
+    - {type: controller, at: [7, 3, 2]}
+    - {type: power, at: [0, 0, 3]}
+    - {type: controller, at: [1, 0, 3]}
+    - {type: computation, at: [2, 0, 3]}
+    - {type: power, at: [3, 0, 3]}
+    - {type: power, at: [4, 0, 3]}
+    - {type: controller, at: [5, 0, 3]}
+    - {type: computation, at: [6, 0, 3]}
+    - {type: computation, at: [7, 0, 3]}
+    - {type: navigation, at: [0, 1, 3]}
+    - {type: power, at: [1, 1, 3]}
+    - {type: controller, at: [2, 1, 3]}
+    - {type: navigation, at: [3, 1, 3]}
+    - {type: navigation, at: [4, 1, 3]}
+    - {type: controller, at: [5, 1, 3]}
+    - {type: navigation, at: [6, 1, 3]}
+    - {type: navigation, at: [7, 1, 3]}
+    - {type: navigation, at: [0, 2, 3]}
+    - {type: computation, at: [1, 2, 3]}
+    - {type: navigation, at: [2, 2, 3]}
+    - {type: navigation, at: [3, 2, 3]}
+    - {type: power, at: [4, 2, 3]}
+    - {type: power, at: [5, 2, 3]}
+    - {type: power, at: [6, 2, 3]}
+    - {type: computation, at: [7, 2, 3]}
+    - {type: power, at: [0, 3, 3]}
+    - {type: navigation, at: [1, 3, 3]}
+    - {type: controller, at: [2, 3, 3]}
+    - {type: power, at: [3, 3, 3]}
+    - {type: computation, at: [4, 3, 3]}
+    - {type: controller, at: [5, 3, 3]}
+    - {type: computation, at: [6, 3, 3]}
+    - {type: computation, at: [7, 3, 3]}
+placement: free

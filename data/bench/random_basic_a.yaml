@@ -1,0 +1,273 @@
+# 128 cells: two random connected bodies of basic cells
+# Written by scripts/make_bench_suite.py; do not edit by hand.
+format: cellsat-problem
+version: 1
+name: random_basic_a
+initial:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {id: nav001, type: navigation, at: [-2, -2, -3]}
+    - {id: cmp001, type: computation, at: [-2, -1, -3]}
+    - {id: nav002, type: navigation, at: [-2, -2, -2]}
+    - {id: ctl001, type: controller, at: [0, 1, -2]}
+    - {id: ctl002, type: controller, at: [1, 1, -2]}
+    - {id: cmp002, type: computation, at: [-2, -4, -1]}
+    - {id: ctl003, type: controller, at: [-1, -4, -1]}
+    - {id: cmp003, type: computation, at: [0, -4, -1]}
+    - {id: pwr001, type: power, at: [-2, -3, -1]}
+    - {id: nav003, type: navigation, at: [-1, -3, -1]}
+    - {id: pwr002, type: power, at: [0, -3, -1]}
+    - {id: pwr003, type: power, at: [-2, -2, -1]}
+    - {id: pwr004, type: power, at: [-1, -2, -1]}
+    - {id: ctl004, type: controller, at: [-3, -1, -1]}
+    - {id: pwr005, type: power, at: [-2, -1, -1]}
+    - {id: cmp004, type: computation, at: [-1, -1, -1]}
+    - {id: nav004, type: navigation, at: [0, -1, -1]}
+    - {id: pwr006, type: power, at: [1, -1, -1]}
+    - {id: pwr007, type: power, at: [2, -1, -1]}
+    - {id: pwr008, type: power, at: [-4, 0, -1]}
+    - {id: ctl005, type: controller, at: [-3, 0, -1]}
+    - {id: ctl006, type: controller, at: [-2, 0, -1]}
+    - {id: nav005, type: navigation, at: [-1, 0, -1]}
+    - {id: pwr009, type: power, at: [0, 0, -1]}
+    - {id: pwr010, type: power, at: [1, 0, -1]}
+    - {id: nav006, type: navigation, at: [2, 0, -1]}
+    - {id: nav007, type: navigation, at: [0, 1, -1]}
+    - {id: cmp005, type: computation, at: [1, 1, -1]}
+    - {id: pwr011, type: power, at: [2, 1, -1]}
+    - {id: cmp006, type: computation, at: [3, 1, -1]}
+    - {id: cmp007, type: computation, at: [0, 2, -1]}
+    - {id: cmp008, type: computation, at: [1, 2, -1]}
+    - {id: ctl007, type: controller, at: [1, 3, -1]}
+    - {id: ctl008, type: controller, at: [-2, -4, 0]}
+    - {id: nav008, type: navigation, at: [-1, -4, 0]}
+    - {id: ctl009, type: controller, at: [0, -4, 0]}
+    - {id: ctl010, type: controller, at: [1, -4, 0]}
+    - {id: ctl011, type: controller, at: [2, -4, 0]}
+    - {id: cmp009, type: computation, at: [-3, -3, 0]}
+    - {id: ctl012, type: controller, at: [-2, -3, 0]}
+    - {id: nav009, type: navigation, at: [-1, -3, 0]}
+    - {id: cmp010, type: computation, at: [0, -3, 0]}
+    - {id: pwr012, type: power, at: [1, -3, 0]}
+    - {id: nav010, type: navigation, at: [2, -3, 0]}
+    - {id: pwr013, type: power, at: [-3, -2, 0]}
+    - {id: pwr014, type: power, at: [-2, -2, 0]}
+    - {id: pwr015, type: power, at: [-1, -2, 0]}
+    - {id: nav011, type: navigation, at: [0, -2, 0]}
+    - {id: nav012, type: navigation, at: [1, -2, 0]}
+    - {id: nav013, type: navigation, at: [2, -2, 0]}
+    - {id: pwr016, type: power, at: [3, -2, 0]}
+    - {id: nav014, type: navigation, at: [-3, -1, 0]}
+    - {id: ctl013, type: controller, at: [-2, -1, 0]}
+    - {id: pwr017, type: power, at: [-1, -1, 0]}
+    - {id: pwr018, type: power, at: [0, -1, 0]}
+    - {id: nav015, type: navigation, at: [1, -1, 0]}
+    - {id: ctl014, type: controller, at: [2, -1, 0]}
+    - {id: ctl015, type: controller, at: [3, -1, 0]}
+    - {id: ctl016, type: controller, at: [4, -1, 0]}
+    - {id: pwr019, type: power, at: [-3, 0, 0]}
+    - {id: pwr020, type: power, at: [-2, 0, 0]}
+    - {id: nav016, type: navigation, at: [-1, 0, 0]}
+    - {id: ctl017, type: controller, at: [0, 0, 0]}
+    - {id: cmp011, type: computation, at: [1, 0, 0]}
+    - {id: nav017, type: navigation, at: [2, 0, 0]}
+    - {id: ctl018, type: controller, at: [3, 0, 0]}
+    - {id: ctl019, type: controller, at: [4, 0, 0]}
+    - {id: nav018, type: navigation, at: [-2, 1, 0]}
+    - {id: ctl020, type: controller, at: [-1, 1, 0]}
+    - {id: nav019, type: navigation, at: [0, 1, 0]}
+    - {id: nav020, type: navigation, at: [1, 1, 0]}
+    - {id: pwr021, type: power, at: [-1, 2, 0]}
+    - {id: pwr022, type: power, at: [0, 2, 0]}
+    - {id: nav021, type: navigation, at: [1, 2, 0]}
+    - {id: cmp012, type: computation, at: [-2, -4, 1]}
+    - {id: ctl021, type: controller, at: [-1, -4, 1]}
+    - {id: nav022, type: navigation, at: [-2, -3, 1]}
+    - {id: pwr023, type: power, at: [-1, -3, 1]}
+    - {id: nav023, type: navigation, at: [1, -3, 1]}
+    - {id: ctl022, type: controller, at: [-4, -2, 1]}
+    - {id: cmp013, type: computation, at: [-3, -2, 1]}
+    - {id: cmp014, type: computation, at: [-2, -2, 1]}
+    - {id: cmp015, type: computation, at: [1, -2, 1]}
+    - {id: cmp016, type: computation, at: [-3, -1, 1]}
+    - {id: pwr024, type: power, at: [-2, -1, 1]}
+    - {id: pwr025, type: power, at: [-1, -1, 1]}
+    - {id: ctl023, type: controller, at: [0, -1, 1]}
+    - {id: nav024, type: navigation, at: [1, -1, 1]}
+    - {id: ctl024, type: controller, at: [-3, 0, 1]}
+    - {id: nav025, type: navigation, at: [-2, 0, 1]}
+    - {id: nav026, type: navigation, at: [-1, 0, 1]}
+    - {id: nav027, type: navigation, at: [0, 0, 1]}
+    - {id: cmp017, type: computation, at: [1, 0, 1]}
+    - {id: cmp018, type: computation, at: [-3, 1, 1]}
+    - {id: pwr026, type: power, at: [-2, 1, 1]}
+    - {id: nav028, type: navigation, at: [-1, 1, 1]}
+    - {id: ctl025, type: controller, at: [0, 1, 1]}
+    - {id: ctl026, type: controller, at: [1, 1, 1]}
+    - {id: cmp019, type: computation, at: [2, 1, 1]}
+    - {id: pwr027, type: power, at: [-2, 2, 1]}
+    - {id: ctl027, type: controller, at: [-1, 2, 1]}
+    - {id: ctl028, type: controller, at: [0, 2, 1]}
+    - {id: ctl029, type: controller, at: [1, 2, 1]}
+    - {id: nav029, type: navigation, at: [2, 2, 1]}
+    - {id: nav030, type: navigation, at: [-1, 3, 1]}
+    - {id: ctl030, type: controller, at: [-2, -4, 2]}
+    - {id: nav031, type: navigation, at: [-2, -3, 2]}
+    - {id: nav032, type: navigation, at: [-1, -1, 2]}
+    - {id: ctl031, type: controller, at: [-3, 0, 2]}
+    - {id: pwr028, type: power, at: [-2, 0, 2]}
+    - {id: ctl032, type: controller, at: [0, 0, 2]}
+    - {id: ctl033, type: controller, at: [1, 0, 2]}
+    - {id: ctl034, type: controller, at: [-3, 1, 2]}
+    - {id: cmp020, type: computation, at: [-2, 1, 2]}
+    - {id: nav033, type: navigation, at: [0, 1, 2]}
+    - {id: ctl035, type: controller, at: [1, 1, 2]}
+    - {id: ctl036, type: controller, at: [2, 1, 2]}
+    - {id: pwr029, type: power, at: [1, 2, 2]}
+    - {id: nav034, type: navigation, at: [2, 2, 2]}
+    - {id: nav035, type: navigation, at: [2, 3, 2]}
+    - {id: nav036, type: navigation, at: [0, -1, 3]}
+    - {id: nav037, type: navigation, at: [-3, 0, 3]}
+    - {id: nav038, type: navigation, at: [-2, 0, 3]}
+    - {id: pwr030, type: power, at: [0, 0, 3]}
+    - {id: pwr031, type: power, at: [2, 1, 3]}
+    - {id: nav039, type: navigation, at: [1, 2, 3]}
+    - {id: ctl037, type: controller, at: [2, 2, 3]}
+    - {id: nav040, type: navigation, at: [2, 3, 3]}
+  arm: [{cell: nav038, face: +z}, {cell: pwr030, face: +z}]
+expected:
+  format: cellsat-config
+  version: 1
+  catalog: default
+  cells:
+    - {id: pwr001, type: power, at: [-2, -2, -3]}
+    - {id: cmp001, type: computation, at: [-3, -1, -3]}
+    - {id: nav001, type: navigation, at: [-2, -1, -3]}
+    - {type: power, at: [-1, -1, -3]}
+    - {type: navigation, at: [0, -1, -3]}
+    - {id: ctl001, type: controller, at: [-2, 0, -3]}
+    - {type: power, at: [-1, -2, -2]}
+    - {type: controller, at: [0, -2, -2]}
+    - {type: navigation, at: [-1, -1, -2]}
+    - {type: computation, at: [0, -1, -2]}
+    - {type: navigation, at: [1, -1, -2]}
+    - {type: navigation, at: [-2, 0, -2]}
+    - {type: controller, at: [-1, 0, -2]}
+    - {type: controller, at: [0, 0, -2]}
+    - {type: controller, at: [2, -3, -1]}
+    - {type: power, at: [-3, -2, -1]}
+    - {type: controller, at: [-2, -2, -1]}
+    - {type: navigation, at: [-1, -2, -1]}
+    - {type: power, at: [0, -2, -1]}
+    - {type: navigation, at: [1, -2, -1]}
+    - {type: computation, at: [-2, -1, -1]}
+    - {type: power, at: [-1, -1, -1]}
+    - {type: computation, at: [0, -1, -1]}
+    - {type: navigation, at: [3, -1, -1]}
+    - {type: power, at: [-2, 0, -1]}
+    - {type: controller, at: [-1, 0, -1]}
+    - {type: controller, at: [0, 0, -1]}
+    - {type: computation, at: [2, 0, -1]}
+    - {type: controller, at: [-2, 1, -1]}
+    - {type: power, at: [0, -3, 0]}
+    - {type: controller, at: [2, -3, 0]}
+    - {type: navigation, at: [-3, -2, 0]}
+    - {type: computation, at: [-2, -2, 0]}
+    - {type: navigation, at: [-1, -2, 0]}
+    - {type: power, at: [0, -2, 0]}
+    - {type: navigation, at: [1, -2, 0]}
+    - {type: navigation, at: [2, -2, 0]}
+    - {type: navigation, at: [3, -2, 0]}
+    - {type: power, at: [-3, -1, 0]}
+    - {type: navigation, at: [-2, -1, 0]}
+    - {type: power, at: [-1, -1, 0]}
+    - {type: controller, at: [0, -1, 0]}
+    - {type: navigation, at: [1, -1, 0]}
+    - {type: computation, at: [2, -1, 0]}
+    - {type: controller, at: [3, -1, 0]}
+    - {type: power, at: [4, -1, 0]}
+    - {type: controller, at: [-4, 0, 0]}
+    - {type: computation, at: [-3, 0, 0]}
+    - {type: computation, at: [-2, 0, 0]}
+    - {type: navigation, at: [-1, 0, 0]}
+    - {type: navigation, at: [0, 0, 0]}
+    - {type: navigation, at: [1, 0, 0]}
+    - {type: navigation, at: [2, 0, 0]}
+    - {type: power, at: [-2, 1, 0]}
+    - {type: controller, at: [-1, 1, 0]}
+    - {type: power, at: [0, 1, 0]}
+    - {type: power, at: [1, 1, 0]}
+    - {type: controller, at: [2, 1, 0]}
+    - {type: controller, at: [-3, -3, 1]}
+    - {type: computation, at: [-2, -3, 1]}
+    - {type: controller, at: [0, -3, 1]}
+    - {type: navigation, at: [-3, -2, 1]}
+    - {type: navigation, at: [-2, -2, 1]}
+    - {type: controller, at: [-1, -2, 1]}
+    - {type: computation, at: [0, -2, 1]}
+    - {type: controller, at: [1, -2, 1]}
+    - {type: navigation, at: [2, -2, 1]}
+    - {type: power, at: [3, -2, 1]}
+    - {type: computation, at: [-2, -1, 1]}
+    - {type: power, at: [-1, -1, 1]}
+    - {type: power, at: [0, -1, 1]}
+    - {type: controller, at: [1, -1, 1]}
+    - {type: controller, at: [2, -1, 1]}
+    - {type: power, at: [-2, 0, 1]}
+    - {type: navigation, at: [-1, 0, 1]}
+    - {type: navigation, at: [0, 0, 1]}
+    - {type: controller, at: [1, 0, 1]}
+    - {type: navigation, at: [-2, 1, 1]}
+    - {type: controller, at: [-1, 1, 1]}
+    - {type: navigation, at: [1, 1, 1]}
+    - {type: power, at: [1, 2, 1]}
+    - {type: computation, at: [-3, -2, 2]}
+    - {type: controller, at: [-1, -2, 2]}
+    - {type: navigation, at: [0, -2, 2]}
+    - {type: computation, at: [-2, -1, 2]}
+    - {type: power, at: [-1, -1, 2]}
+    - {type: navigation, at: [0, -1, 2]}
+    - {type: controller, at: [1, -1, 2]}
+    - {type: power, at: [2, -1, 2]}
+    - {type: navigation, at: [-2, 0, 2]}
+    - {type: controller, at: [-1, 0, 2]}
+    - {type: controller, at: [0, 0, 2]}
+    - {type: power, at: [1, 0, 2]}
+    - {type: navigation, at: [2, 0, 2]}
+    - {type: navigation, at: [-3, 1, 2]}
+    - {type: controller, at: [-2, 1, 2]}
+    - {type: controller, at: [-1, 1, 2]}
+    - {type: power, at: [0, 1, 2]}
+    - {type: power, at: [1, 1, 2]}
+    - {type: controller, at: [2, 1, 2]}
+    - {type: power, at: [-1, -2, 3]}
+    - {type: power, at: [-1, -1, 3]}
+    - {type: power, at: [0, -1, 3]}
+    - {type: navigation, at: [1, -1, 3]}
+    - {type: navigation, at: [2, -1, 3]}
+    - {type: computation, at: [-2, 0, 3]}
+    - {type: navigation, at: [-1, 0, 3]}
+    - {type: power, at: [0, 0, 3]}
+    - {type: computation, at: [-2, 1, 3]}
+    - {type: computation, at: [-1, 1, 3]}
+    - {type: navigation, at: [0, 1, 3]}
+    - {type: computation, at: [1, 1, 3]}
+    - {type: controller, at: [-1, 2, 3]}
+    - {type: controller, at: [0, 2, 3]}
+    - {type: computation, at: [0, 3, 3]}
+    - {type: controller, at: [-1, -1, 4]}
+    - {type: navigation, at: [0, -1, 4]}
+    - {type: controller, at: [1, -1, 4]}
+    - {type: navigation, at: [-2, 0, 4]}
+    - {type: controller, at: [-1, 0, 4]}
+    - {type: controller, at: [0, 0, 4]}
+    - {type: computation, at: [1, 0, 4]}
+    - {type: power, at: [-2, 1, 4]}
+    - {type: navigation, at: [-1, 1, 4]}
+    - {type: power, at: [1, 1, 4]}
+    - {type: navigation, at: [-2, 2, 4]}
+    - {type: navigation, at: [-1, 0, 5]}
+    - {type: controller, at: [0, 0, 5]}
+placement: free

@@ -1,0 +1,134 @@
+# 128 cells (the paper's Example 3 size): the expected configuration, a satellite with a 4 x 4 x 5 core.
+# Cells without an id may be filled by any cell of their type.
+format: cellsat-config
+version: 1
+catalog: default
+cells:
+  - {id: ctl01, type: controller, at: [0, 0, 0]}
+  - {id: ctl02, type: controller, at: [1, 0, 0]}
+  - {type: controller, at: [2, 0, 0]}
+  - {type: controller, at: [3, 0, 0]}
+  - {type: controller, at: [0, 1, 0]}
+  - {type: controller, at: [1, 1, 0]}
+  - {type: controller, at: [2, 1, 0]}
+  - {type: controller, at: [3, 1, 0]}
+  - {type: controller, at: [0, 2, 0]}
+  - {type: controller, at: [1, 2, 0]}
+  - {type: controller, at: [2, 2, 0]}
+  - {type: controller, at: [3, 2, 0]}
+  - {type: controller, at: [0, 3, 0]}
+  - {type: controller, at: [1, 3, 0]}
+  - {type: controller, at: [2, 3, 0]}
+  - {type: controller, at: [3, 3, 0]}
+  - {type: computation, at: [0, 0, 1]}
+  - {type: computation, at: [1, 0, 1]}
+  - {type: computation, at: [2, 0, 1]}
+  - {type: computation, at: [3, 0, 1]}
+  - {type: computation, at: [0, 1, 1]}
+  - {type: computation, at: [1, 1, 1]}
+  - {type: computation, at: [2, 1, 1]}
+  - {type: computation, at: [3, 1, 1]}
+  - {type: computation, at: [0, 2, 1]}
+  - {type: computation, at: [1, 2, 1]}
+  - {type: computation, at: [2, 2, 1]}
+  - {type: computation, at: [3, 2, 1]}
+  - {type: computation, at: [0, 3, 1]}
+  - {type: computation, at: [1, 3, 1]}
+  - {type: computation, at: [2, 3, 1]}
+  - {type: computation, at: [3, 3, 1]}
+  - {type: computation, at: [0, 0, 2]}
+  - {type: computation, at: [1, 0, 2]}
+  - {type: computation, at: [2, 0, 2]}
+  - {type: computation, at: [3, 0, 2]}
+  - {type: computation, at: [0, 1, 2]}
+  - {type: computation, at: [1, 1, 2]}
+  - {type: computation, at: [2, 1, 2]}
+  - {type: computation, at: [3, 1, 2]}
+  - {type: navigation, at: [0, 2, 2]}
+  - {type: navigation, at: [1, 2, 2]}
+  - {type: navigation, at: [2, 2, 2]}
+  - {type: navigation, at: [3, 2, 2]}
+  - {type: navigation, at: [0, 3, 2]}
+  - {type: navigation, at: [1, 3, 2]}
+  - {type: navigation, at: [2, 3, 2]}
+  - {type: navigation, at: [3, 3, 2]}
+  - {type: navigation, at: [0, 0, 3]}
+  - {type: navigation, at: [1, 0, 3]}
+  - {type: navigation, at: [2, 0, 3]}
+  - {type: navigation, at: [3, 0, 3]}
+  - {type: navigation, at: [0, 1, 3]}
+  - {type: navigation, at: [1, 1, 3]}
+  - {type: navigation, at: [2, 1, 3]}
+  - {type: navigation, at: [3, 1, 3]}
+  - {type: power, at: [0, 2, 3]}
+  - {type: power, at: [1, 2, 3]}
+  - {type: power, at: [2, 2, 3]}
+  - {type: power, at: [3, 2, 3]}
+  - {type: power, at: [0, 3, 3]}
+  - {type: power, at: [1, 3, 3]}
+  - {type: power, at: [2, 3, 3]}
+  - {type: power, at: [3, 3, 3]}
+  - {type: power, at: [0, 0, 4]}
+  - {type: power, at: [1, 0, 4]}
+  - {type: power, at: [2, 0, 4]}
+  - {type: power, at: [3, 0, 4]}
+  - {type: power, at: [0, 1, 4]}
+  - {type: power, at: [1, 1, 4]}
+  - {type: power, at: [2, 1, 4]}
+  - {type: power, at: [3, 1, 4]}
+  - {type: power, at: [0, 2, 4]}
+  - {type: power, at: [1, 2, 4]}
+  - {type: power, at: [2, 2, 4]}
+  - {type: power, at: [3, 2, 4]}
+  - {type: power, at: [0, 3, 4]}
+  - {type: power, at: [1, 3, 4]}
+  - {type: power, at: [2, 3, 4]}
+  - {type: power, at: [3, 3, 4]}
+  - {type: thruster, at: [0, 0, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [1, 0, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [2, 0, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [3, 0, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [0, 1, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [1, 1, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [2, 1, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [3, 1, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [0, 2, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [1, 2, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [2, 2, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [3, 2, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [0, 3, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [1, 3, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [2, 3, -1], orientation: {z: -z, x: +x}}
+  - {type: thruster, at: [3, 3, -1], orientation: {z: -z, x: +x}}
+  - {type: communication, at: [0, 0, 5], orientation: {z: +z, x: +x}}
+  - {type: communication, at: [2, 0, 5], orientation: {z: +z, x: +x}}
+  - {type: communication, at: [0, 1, 5], orientation: {z: +z, x: +x}}
+  - {type: communication, at: [2, 1, 5], orientation: {z: +z, x: +x}}
+  - {type: communication, at: [0, 2, 5], orientation: {z: +z, x: +x}}
+  - {type: communication, at: [2, 2, 5], orientation: {z: +z, x: +x}}
+  - {type: communication, at: [0, 3, 5], orientation: {z: +z, x: +x}}
+  - {type: communication, at: [2, 3, 5], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -1, 0], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -1, 1], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -1, 2], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -1, 3], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -2, 0], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -2, 1], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -2, 2], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -2, 3], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -3, 0], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -3, 1], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -3, 2], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, -3, 3], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 4, 0], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 4, 1], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 4, 2], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 4, 3], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 5, 0], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 5, 1], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 5, 2], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 5, 3], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 6, 0], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 6, 1], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 6, 2], orientation: {z: +z, x: +x}}
+  - {type: solar_panel, at: [2, 6, 3], orientation: {z: +z, x: +x}}

@@ -1,0 +1,134 @@
+# 128 cells (the paper's Example 3 size): the initial configuration, a 8 x 16 plate.
+format: cellsat-config
+version: 1
+catalog: default
+cells:
+  - {id: thr01, type: thruster, at: [0, 0, 0], orientation: {z: +z, x: +x}}
+  - {id: sol01, type: solar_panel, at: [1, 0, 0], orientation: {z: +x, x: +z}}
+  - {id: cmp01, type: computation, at: [2, 0, 0]}
+  - {id: sol02, type: solar_panel, at: [3, 0, 0], orientation: {z: +x, x: +z}}
+  - {id: pwr01, type: power, at: [4, 0, 0]}
+  - {id: thr02, type: thruster, at: [5, 0, 0], orientation: {z: +z, x: +x}}
+  - {id: com01, type: communication, at: [6, 0, 0], orientation: {z: +z, x: +x}}
+  - {id: thr03, type: thruster, at: [7, 0, 0], orientation: {z: +z, x: +x}}
+  - {id: ctl01, type: controller, at: [0, 1, 0]}
+  - {id: pwr02, type: power, at: [1, 1, 0]}
+  - {id: pwr03, type: power, at: [2, 1, 0]}
+  - {id: sol03, type: solar_panel, at: [3, 1, 0], orientation: {z: +x, x: +z}}
+  - {id: nav01, type: navigation, at: [4, 1, 0]}
+  - {id: cmp02, type: computation, at: [5, 1, 0]}
+  - {id: com02, type: communication, at: [6, 1, 0], orientation: {z: +z, x: +x}}
+  - {id: com03, type: communication, at: [7, 1, 0], orientation: {z: +z, x: +x}}
+  - {id: thr04, type: thruster, at: [0, 2, 0], orientation: {z: +z, x: +x}}
+  - {id: cmp03, type: computation, at: [1, 2, 0]}
+  - {id: cmp04, type: computation, at: [2, 2, 0]}
+  - {id: com04, type: communication, at: [3, 2, 0], orientation: {z: +z, x: +x}}
+  - {id: pwr04, type: power, at: [4, 2, 0]}
+  - {id: thr05, type: thruster, at: [5, 2, 0], orientation: {z: +z, x: +x}}
+  - {id: ctl02, type: controller, at: [6, 2, 0]}
+  - {id: ctl03, type: controller, at: [7, 2, 0]}
+  - {id: nav02, type: navigation, at: [0, 3, 0]}
+  - {id: ctl04, type: controller, at: [1, 3, 0]}
+  - {id: sol04, type: solar_panel, at: [2, 3, 0], orientation: {z: +x, x: +z}}
+  - {id: pwr05, type: power, at: [3, 3, 0]}
+  - {id: cmp05, type: computation, at: [4, 3, 0]}
+  - {id: thr06, type: thruster, at: [5, 3, 0], orientation: {z: +z, x: +x}}
+  - {id: sol05, type: solar_panel, at: [6, 3, 0], orientation: {z: +x, x: +z}}
+  - {id: sol06, type: solar_panel, at: [7, 3, 0], orientation: {z: +x, x: +z}}
+  - {id: sol07, type: solar_panel, at: [0, 4, 0], orientation: {z: +x, x: +z}}
+  - {id: sol08, type: solar_panel, at: [1, 4, 0], orientation: {z: +x, x: +z}}
+  - {id: pwr06, type: power, at: [2, 4, 0]}
+  - {id: thr07, type: thruster, at: [3, 4, 0], orientation: {z: +z, x: +x}}
+  - {id: ctl05, type: controller, at: [4, 4, 0]}
+  - {id: pwr07, type: power, at: [5, 4, 0]}
+  - {id: ctl06, type: controller, at: [6, 4, 0]}
+  - {id: sol09, type: solar_panel, at: [7, 4, 0], orientation: {z: +x, x: +z}}
+  - {id: sol10, type: solar_panel, at: [0, 5, 0], orientation: {z: +x, x: +z}}
+  - {id: cmp06, type: computation, at: [1, 5, 0]}
+  - {id: cmp07, type: computation, at: [2, 5, 0]}
+  - {id: ctl07, type: controller, at: [3, 5, 0]}
+  - {id: sol11, type: solar_panel, at: [4, 5, 0], orientation: {z: +x, x: +z}}
+  - {id: ctl08, type: controller, at: [5, 5, 0]}
+  - {id: pwr08, type: power, at: [6, 5, 0]}
+  - {id: ctl09, type: controller, at: [7, 5, 0]}
+  - {id: pwr09, type: power, at: [0, 6, 0]}
+  - {id: nav03, type: navigation, at: [1, 6, 0]}
+  - {id: sol12, type: solar_panel, at: [2, 6, 0], orientation: {z: +x, x: +z}}
+  - {id: cmp08, type: computation, at: [3, 6, 0]}
+  - {id: cmp09, type: computation, at: [4, 6, 0]}
+  - {id: nav04, type: navigation, at: [5, 6, 0]}
+  - {id: nav05, type: navigation, at: [6, 6, 0]}
+  - {id: thr08, type: thruster, at: [7, 6, 0], orientation: {z: +z, x: +x}}
+  - {id: com05, type: communication, at: [0, 7, 0], orientation: {z: +z, x: +x}}
+  - {id: cmp10, type: computation, at: [1, 7, 0]}
+  - {id: cmp11, type: computation, at: [2, 7, 0]}
+  - {id: sol13, type: solar_panel, at: [3, 7, 0], orientation: {z: +x, x: +z}}
+  - {id: cmp12, type: computation, at: [4, 7, 0]}
+  - {id: cmp13, type: computation, at: [5, 7, 0]}
+  - {id: cmp14, type: computation, at: [6, 7, 0]}
+  - {id: com06, type: communication, at: [7, 7, 0], orientation: {z: +z, x: +x}}
+  - {id: pwr10, type: power, at: [0, 8, 0]}
+  - {id: sol14, type: solar_panel, at: [1, 8, 0], orientation: {z: +x, x: +z}}
+  - {id: sol15, type: solar_panel, at: [2, 8, 0], orientation: {z: +x, x: +z}}
+  - {id: ctl10, type: controller, at: [3, 8, 0]}
+  - {id: nav06, type: navigation, at: [4, 8, 0]}
+  - {id: nav07, type: navigation, at: [5, 8, 0]}
+  - {id: sol16, type: solar_panel, at: [6, 8, 0], orientation: {z: +x, x: +z}}
+  - {id: nav08, type: navigation, at: [7, 8, 0]}
+  - {id: pwr11, type: power, at: [0, 9, 0]}
+  - {id: pwr12, type: power, at: [1, 9, 0]}
+  - {id: cmp15, type: computation, at: [2, 9, 0]}
+  - {id: pwr13, type: power, at: [3, 9, 0]}
+  - {id: sol17, type: solar_panel, at: [4, 9, 0], orientation: {z: +x, x: +z}}
+  - {id: ctl11, type: controller, at: [5, 9, 0]}
+  - {id: sol18, type: solar_panel, at: [6, 9, 0], orientation: {z: +x, x: +z}}
+  - {id: sol19, type: solar_panel, at: [7, 9, 0], orientation: {z: +x, x: +z}}
+  - {id: thr09, type: thruster, at: [0, 10, 0], orientation: {z: +z, x: +x}}
+  - {id: cmp16, type: computation, at: [1, 10, 0]}
+  - {id: ctl12, type: controller, at: [2, 10, 0]}
+  - {id: pwr14, type: power, at: [3, 10, 0]}
+  - {id: cmp17, type: computation, at: [4, 10, 0]}
+  - {id: sol20, type: solar_panel, at: [5, 10, 0], orientation: {z: +x, x: +z}}
+  - {id: cmp18, type: computation, at: [6, 10, 0]}
+  - {id: thr10, type: thruster, at: [7, 10, 0], orientation: {z: +z, x: +x}}
+  - {id: nav09, type: navigation, at: [0, 11, 0]}
+  - {id: nav10, type: navigation, at: [1, 11, 0]}
+  - {id: pwr15, type: power, at: [2, 11, 0]}
+  - {id: thr11, type: thruster, at: [3, 11, 0], orientation: {z: +z, x: +x}}
+  - {id: pwr16, type: power, at: [4, 11, 0]}
+  - {id: nav11, type: navigation, at: [5, 11, 0]}
+  - {id: sol21, type: solar_panel, at: [6, 11, 0], orientation: {z: +x, x: +z}}
+  - {id: nav12, type: navigation, at: [7, 11, 0]}
+  - {id: pwr17, type: power, at: [0, 12, 0]}
+  - {id: sol22, type: solar_panel, at: [1, 12, 0], orientation: {z: +x, x: +z}}
+  - {id: cmp19, type: computation, at: [2, 12, 0]}
+  - {id: pwr18, type: power, at: [3, 12, 0]}
+  - {id: thr12, type: thruster, at: [4, 12, 0], orientation: {z: +z, x: +x}}
+  - {id: sol23, type: solar_panel, at: [5, 12, 0], orientation: {z: +x, x: +z}}
+  - {id: ctl13, type: controller, at: [6, 12, 0]}
+  - {id: nav13, type: navigation, at: [7, 12, 0]}
+  - {id: com07, type: communication, at: [0, 13, 0], orientation: {z: +z, x: +x}}
+  - {id: cmp20, type: computation, at: [1, 13, 0]}
+  - {id: sol24, type: solar_panel, at: [2, 13, 0], orientation: {z: +x, x: +z}}
+  - {id: ctl14, type: controller, at: [3, 13, 0]}
+  - {id: com08, type: communication, at: [4, 13, 0], orientation: {z: +z, x: +x}}
+  - {id: ctl15, type: controller, at: [5, 13, 0]}
+  - {id: cmp21, type: computation, at: [6, 13, 0]}
+  - {id: pwr19, type: power, at: [7, 13, 0]}
+  - {id: thr13, type: thruster, at: [0, 14, 0], orientation: {z: +z, x: +x}}
+  - {id: pwr20, type: power, at: [1, 14, 0]}
+  - {id: thr14, type: thruster, at: [2, 14, 0], orientation: {z: +z, x: +x}}
+  - {id: thr15, type: thruster, at: [3, 14, 0], orientation: {z: +z, x: +x}}
+  - {id: cmp22, type: computation, at: [4, 14, 0]}
+  - {id: pwr21, type: power, at: [5, 14, 0]}
+  - {id: thr16, type: thruster, at: [6, 14, 0], orientation: {z: +z, x: +x}}
+  - {id: nav14, type: navigation, at: [7, 14, 0]}
+  - {id: cmp23, type: computation, at: [0, 15, 0]}
+  - {id: ctl16, type: controller, at: [1, 15, 0]}
+  - {id: pwr22, type: power, at: [2, 15, 0]}
+  - {id: cmp24, type: computation, at: [3, 15, 0]}
+  - {id: nav15, type: navigation, at: [4, 15, 0]}
+  - {id: pwr23, type: power, at: [5, 15, 0]}
+  - {id: nav16, type: navigation, at: [6, 15, 0]}
+  - {id: pwr24, type: power, at: [7, 15, 0]}
+arm: [{cell: cmp01, face: +z}, {cell: pwr01, face: +z}]
