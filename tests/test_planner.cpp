@@ -221,10 +221,11 @@ TEST(PlannerExamples, Sat16PlansAndVerifies) {
             << " motion evaluations; planning " << s.time_ms.total << " ms (task " << s.time_ms.task << ")\n";
 }
 
-// The direct planner never gives up where the paper's succeeds: on the 16-cell example its
-// third task has no route (a thruster beside the body), the paper's planner goes on from
-// there, and the plan verifies. (Release suite only, like the paper's sat16 run.)
-TEST(PlannerExamples, Sat16DirectFallsBackAndVerifies) {
+// End to end with the direct planner on the 16-cell example: it moves only what must move,
+// so its verified plan has fewer motions than the paper's on the same problem. Its third
+// task has no route at first (a thruster beside the body); put off, it is routed once the
+// others have changed the body. (Release suite only, like the paper's sat16 run.)
+TEST(PlannerExamples, Sat16DirectPlansWithFewerMotionsThanThePaper) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
 #endif
@@ -238,10 +239,14 @@ TEST(PlannerExamples, Sat16DirectFallsBackAndVerifies) {
   const VerifyReport v = verify(*p, *r.plan);
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
                  << v.violation->message;
+  const PlanResult paper = plan(*p, {});
+  ASSERT_TRUE(paper) << paper.message;
+  EXPECT_LT(r.plan->stats.motions, paper.plan->stats.motions);
+  EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
   const PlanStats& s = r.plan->stats;
   std::cout << "[ sat16    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
-            << " crawls; planning " << s.time_ms.total << " ms; fallback: " << (r.fallback.empty() ? "none" : r.fallback)
-            << "\n";
+            << " crawls; planning " << s.time_ms.total << " ms; paper: " << paper.plan->stats.motions
+            << " motions; fallback: " << (r.fallback.empty() ? "none" : r.fallback) << "\n";
 }
 
 }  // namespace

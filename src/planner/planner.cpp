@@ -3,6 +3,7 @@
 // docs/paper-planner.md.
 #include "cellsat/planner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <memory>
@@ -110,13 +111,14 @@ class Planner {
 
     ro_ = opt_.route;
     ro_.stop = [&] {
+      if (stopped_ || timed_out_) return true;  // once said, the caller's callback is not asked again
       if (opt_.stop && opt_.stop()) stopped_ = true;
       if (deadline_ && Clock::now() >= *deadline_) timed_out_ = true;
       return stopped_ || timed_out_;
     };
     reach_ = std::make_shared<const ReachTable>(opt_.arm);
 
-    std::optional<PlanResult> failure = route_tasks(tp, at, out, r);
+    std::optional<PlanResult> failure = route_tasks(tp, at, out, r, opt_.planner == "direct");
     // The direct planner never gives up where the paper's succeeds: when one of its tasks has
     // no route, the paper's planner goes on from the body as it stands (the cells already in
     // place mostly stay), and if that fails too, it plans the whole problem from the start.
@@ -178,6 +180,7 @@ class Planner {
   std::optional<Clock::time_point> deadline_;
   RouteOptions ro_;
   bool stopped_ = false, timed_out_ = false;
+  std::size_t last_route_evaluations_ = 0;  // of the last task route_task tried
   std::shared_ptr<const ReachTable> reach_;
 
   // Where planning stands: the body and the docked arm after the steps so far.
@@ -189,16 +192,68 @@ class Planner {
   // Routes the tasks of `tp` from `at`, appending their steps to `out` and counting them in
   // `r` (tasks_done, evaluations). A failure (no route, internal) is returned; a stop or the
   // deadline just ends the loop (the caller reports it).
-  std::optional<PlanResult> route_tasks(const TaskPlan& tp, Progress& at, Plan& out, PlanResult& r) {
+  //
+  // With `defer` (the direct planner's tasks, each a move of one cell to a position in the
+  // final shape or to a park), a task without a route is put off and tried again after the
+  // others have changed the body, up to kDeferrals times; the later tasks of its cells wait
+  // for it, so each cell's moves keep their order and the final body is the same. The path
+  // layer checks every move against the body as it stands (connected without the cell,
+  // valid after landing, target empty), so an order the task planner did not check is safe.
+  static constexpr int kDeferrals = 2;
+  std::optional<PlanResult> route_tasks(const TaskPlan& tp, Progress& at, Plan& out, PlanResult& r,
+                                        bool defer = false) {
     // Searches only ask whether an edge has a motion (first_free: no clearance measured);
     // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
     JointPlanOptions search_joint = opt_.joint;
     search_joint.pick = CandidatePick::first_free;
     BodyState& state = at.state;
-    for (std::size_t j = 0; j < tp.tasks.size(); ++j) {
-      const Task& task = tp.tasks[j];
+    std::vector<std::size_t> pending(tp.tasks.size());
+    for (std::size_t j = 0; j < pending.size(); ++j) pending[j] = j;
+    std::vector<int> deferred(tp.tasks.size(), 0);
+    std::optional<PlanResult> put_off;  // the first deferred task's failure
+    while (!pending.empty()) {
+      std::vector<std::size_t> later;
+      std::vector<bool> waiting(p_.initial.size(), false);  // cells with a task put off
+      bool advanced = false;
+      for (std::size_t j : pending) {
+        const Task& task = tp.tasks[j];
+        const bool waits = std::any_of(task.moves.begin(), task.moves.end(),
+                                       [&](const TaskMove& m) { return waiting[m.cell]; });
+        if (waits) {
+          later.push_back(j);
+          continue;
+        }
+        std::optional<PlanResult> f = route_task(task, at, out, r, search_joint);
+        if (stopped_ || timed_out_) return std::nullopt;
+        if (!f) {
+          advanced = true;
+          continue;
+        }
+        // A refusal that cost nothing (the body as it stands: the cell holds others
+        // together, the target is taken) is waiting for other tasks; only searches that
+        // failed count against the task's deferrals.
+        if (f->status != PlanStatus::no_route || !defer || stopped_ || timed_out_) return f;
+        if (last_route_evaluations_ > 0 && ++deferred[j] > kDeferrals) return f;
+        if (!put_off) put_off = f;
+        for (const TaskMove& m : task.moves) waiting[m.cell] = true;
+        later.push_back(j);
+        if (ro_.stop()) return std::nullopt;
+      }
+      if (ro_.stop()) return std::nullopt;
+      if (!advanced && !later.empty()) return put_off;
+      pending = std::move(later);
+    }
+    return std::nullopt;
+  }
+
+  // One task routed from `at` (its steps appended to `out`, counted in `r`); nullopt when
+  // it was routed or planning was stopped, else the failure.
+  std::optional<PlanResult> route_task(const Task& task, Progress& at, Plan& out, PlanResult& r,
+                                       const JointPlanOptions& search_joint) {
+    BodyState& state = at.state;
+    {
       const std::size_t i = r.tasks_done;  // the task's index in the whole plan
-      if (ro_.stop()) break;
+      if (ro_.stop()) return std::nullopt;
       const Clock::time_point task_t0 = Clock::now();
       const std::uint64_t task_seed = mix(opt_.seed ^ mix(i));
       MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach_);
@@ -216,6 +271,7 @@ class Planner {
         route = plan_carry(oracle, at.docked, p_.initial.cell(held.cell).id, held.to, held.orientation, ro_);
       }
       r.evaluations += route.evaluations;
+      last_route_evaluations_ = route.evaluations;
       const auto report = [&](bool ok, const std::string& why) {
         if (!opt_.progress) return;
         TaskProgress t;
@@ -232,7 +288,7 @@ class Planner {
       };
       if (!route) {
         report(false, route.reason);
-        if (stopped_ || timed_out_) break;
+        if (stopped_ || timed_out_) return std::nullopt;
         PlanResult f = r;
         f.status = PlanStatus::no_route;
         f.message = task_text(p_, task, i) + ": " + route.reason;

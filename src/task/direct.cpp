@@ -275,6 +275,24 @@ class Direct {
     return touches || p_.initial.size() == 1;
   }
 
+  // Whether the arm can hold c by a free face now (an interface facing an empty position),
+  // and its moving end faces no cell after c lands at q in o (some interface of c faces an
+  // empty position there). A move without them has no carry in the path layer (a solar
+  // panel in the middle of a plate has no free face but its panel), so moves with them go
+  // first; as a hard rule it stalled the task search on half the random problems.
+  bool grippable(CellIndex c, Vec3i q, const Rotation& o) const {
+    auto empty = [&](Vec3i x) {
+      const CellIndex d = occupant(x);
+      return d == kNoCell || d == c;
+    };
+    bool grip = false, leave = false;
+    for (Dir w : kDirs) {
+      grip = grip || (interface(c, state_.orientation[c], w) && empty(step(state_.at[c], w)));
+      leave = leave || (interface(c, o, w) && empty(step(q, w)));
+    }
+    return grip && leave;
+  }
+
   void push(CellIndex c, Vec3i q, const Rotation& o, TaskPhase phase) {
     if (visited_.empty()) visited_.insert(hash_after(c, state_.at[c], state_.orientation[c]));
     visited_.insert(hash_after(c, q, o));
@@ -293,13 +311,13 @@ class Direct {
   Score score(CellIndex c, Vec3i q) const { return {l1(state_.at[c] - last_), l1(q - state_.at[c]), c}; }
 
   bool direct_move() {
-    std::optional<Score> best;
+    std::optional<std::tuple<bool, Score>> best;
     CellIndex pick = kNoCell;
     for (CellIndex c = 0; c < goal_.size(); ++c) {
       if (done(c)) continue;
       const CellIndex e = goal_[c];
       if (!valid(c, tpos_[e], trot_[e], cut_)) continue;
-      const Score s = score(c, tpos_[e]);
+      const auto s = std::make_tuple(!grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
       if (!best || s < *best) {
         best = s;
         pick = c;
@@ -313,7 +331,7 @@ class Direct {
   // A cell takes another unpinned free target of its type; the cell assigned to that
   // target takes over its goal.
   bool swap_move() {
-    std::optional<std::tuple<bool, Score>> best;
+    std::optional<std::tuple<bool, bool, Score>> best;
     CellIndex pick = kNoCell, pick_e = kNoCell;
     for (CellIndex c = 0; c < goal_.size(); ++c) {
       if (pinned_to_[c] != kNoCell || cut_[c]) continue;
@@ -325,7 +343,7 @@ class Direct {
         if (p_.initial.cell(d).type != p_.initial.cell(c).type) continue;
         const CellIndex e = goal_[d];
         if (!valid(c, tpos_[e], trot_[e], cut_)) continue;
-        const auto s = std::make_tuple(c_done, score(c, tpos_[e]));
+        const auto s = std::make_tuple(c_done, !grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
         if (!best || s < *best) {
           best = s;
           pick = c;
