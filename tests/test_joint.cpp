@@ -1034,7 +1034,9 @@ TEST(Joint, CheckedMotionFailsWhenEveryCandidateCollides) {
   EXPECT_TRUE(check_sweep(world2, am).free());
   EXPECT_EQ(ok.motion->clearance, motion_clearance(world2, am).rows_min);
   for (std::size_t i = 0; i < ok.motion->scores.size(); ++i)
-    if (!std::isnan(ok.motion->scores[i])) EXPECT_LE(ok.motion->scores[i], ok.motion->clearance);
+    if (!std::isnan(ok.motion->scores[i])) {
+      EXPECT_LE(ok.motion->scores[i], ok.motion->clearance);
+    }
 }
 
 // first_free (what path searches use) finds a motion exactly when the clearance pick does,

@@ -119,8 +119,9 @@ TEST(Planner, SmallProblemPlanPassesVerify) {
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
   // Steps are continuous: when the base stays, a step starts where the last one ended.
   for (std::size_t s = 1; s < r.plan->steps.size(); ++s)
-    if (r.plan->steps[s].base == r.plan->steps[s - 1].base)
+    if (r.plan->steps[s].base == r.plan->steps[s - 1].base) {
       EXPECT_EQ(r.plan->steps[s].joints.q.front(), r.plan->steps[s - 1].joints.q.back()) << "step " << s;
+    }
   const PlanResult again = plan(p, {});
   ASSERT_TRUE(again);
   Plan a = *r.plan, b = *again.plan;

@@ -638,13 +638,13 @@ class Transport {
       const MovedCell& m = l1->steps.back().moved.front();
       MotionOracle next(with_cell_at(body, x, m.at, m.orientation), o.arm(), o.joint_options(), o.seed(),
                         o.shared_reach());
-      auto rest = run(next, l1->end, k);
-      if (rest) {
+      auto onward_route = run(next, l1->end, k);
+      if (onward_route) {
         Route r;
         r.steps = l1->steps;
-        r.steps.insert(r.steps.end(), rest->steps.begin(), rest->steps.end());
-        r.end = rest->end;
-        r.parks = 1 + rest->parks;
+        r.steps.insert(r.steps.end(), onward_route->steps.begin(), onward_route->steps.end());
+        r.end = onward_route->end;
+        r.parks = 1 + onward_route->parks;
         return r;
       }
       if (stop_) return std::nullopt;
