@@ -64,3 +64,11 @@ endif()
 if(TARGET test_batch)
   target_link_libraries(test_batch PRIVATE nlohmann_json::nlohmann_json)
 endif()
+
+# test_bench runs the real cellsat_bench and reads its JSON.
+if(TARGET test_bench)
+  target_link_libraries(test_bench PRIVATE nlohmann_json::nlohmann_json)
+  if(CELLSAT_BUILD_APPS)
+    add_dependencies(test_bench cellsat_bench)
+  endif()
+endif()
