@@ -7,13 +7,16 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "cellsat/io.hpp"
 #include "cellsat/planner.hpp"
 #include "cellsat/verify.hpp"
+#include "support/args.hpp"
 #include "support/plan_builder.hpp"
+#include "support/random_problems.hpp"
 
 namespace {
 
@@ -200,6 +203,46 @@ TEST(Planner, ProgressReportsTheTaskThatFails) {
   EXPECT_FALSE(heard.back().ok);
   EXPECT_FALSE(heard.back().reason.empty());
   EXPECT_EQ(heard.back().index, r.tasks_done);
+}
+
+// The direct planner never gives up where the paper's succeeds (issue: complete), on small
+// seeded random problems end to end: whenever the paper planner finds a verified plan, the
+// direct planner (with its put-off tasks, re-plans and fallbacks) finds one too, and the
+// verifier accepts it. `--cases N` raises the count (6 by default, 1 under sanitizers).
+TEST(Planner, DirectPlansWhereverThePaperPlans) {
+#ifdef CELLSAT_SANITIZED
+  const int cases = test_args::cases(1);
+#else
+  const int cases = test_args::cases(6);
+#endif
+  std::mt19937_64 rng(test_args::seed(0xd1ec7ull));
+  int made = 0, paper_ok = 0, direct_ok = 0, direct_fewer = 0;
+  for (int c = 0; c < cases; ++c) {
+    const std::size_t n = 5 + static_cast<std::size_t>(c % 4);
+    auto p = random_problems::random_problem(rng, n, c % 2 == 0);
+    if (!p || !random_problems::dock_arm(rng, *p)) continue;
+    ++made;
+    PlanOptions po;
+    po.seed = static_cast<std::uint64_t>(c) + 1;
+    const PlanResult paper = plan(*p, po);
+    po.planner = "direct";
+    const PlanResult direct = plan(*p, po);
+    if (direct) {
+      ++direct_ok;
+      const VerifyReport v = verify(*p, *direct.plan);
+      EXPECT_TRUE(v) << "case " << c << ": " << to_string(v.violation->invariant) << " at step " << v.violation->step
+                     << ": " << v.violation->message;
+    }
+    if (!paper) continue;
+    ++paper_ok;
+    EXPECT_TRUE(verify(*p, *paper.plan)) << "case " << c;
+    ASSERT_TRUE(direct) << "case " << c << " (" << n << " cells): the paper plans it, direct does not: "
+                        << to_string(direct.status) << ": " << direct.message;
+    direct_fewer += direct.plan->stats.motions < paper.plan->stats.motions;
+  }
+  EXPECT_GT(made, 0);
+  std::cout << "[ planner  ] random problems: " << made << " made, the paper plans " << paper_ok << ", direct "
+            << direct_ok << " (with fewer motions than the paper's in " << direct_fewer << ")\n";
 }
 
 // End to end on the 16-cell example: task, path and joint planning with collision checks,

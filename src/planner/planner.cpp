@@ -119,18 +119,41 @@ class Planner {
     reach_ = std::make_shared<const ReachTable>(opt_.arm);
 
     std::optional<PlanResult> failure = route_tasks(tp, at, out, r, opt_.planner == "direct");
-    // The direct planner never gives up where the paper's succeeds: when one of its tasks has
-    // no route, the paper's planner goes on from the body as it stands (the cells already in
-    // place mostly stay), and if that fails too, it plans the whole problem from the start.
-    if (failure && failure->status == PlanStatus::no_route && opt_.planner == "direct" && !stopped_ && !timed_out_) {
+    // When the direct tasks left have no route in any order (each refused or failed), the
+    // direct task planner plans again from the body as it stands (its cells in place stay),
+    // as long as each new plan gets some task routed. The direct planner never gives up
+    // where the paper's succeeds: then the paper's planner goes on from the body as it
+    // stands, and if that fails too, it plans the whole problem from the start.
+    const auto here = [&] {
+      Problem h;
+      h.name = p_.name;
+      h.initial = configuration_of(p_, at.state);
+      h.initial.arm = at.docked.sites;
+      h.expected = p_.expected;
+      h.placement = p_.placement;
+      return h;
+    };
+    const auto going_on = [&] {
+      return failure && failure->status == PlanStatus::no_route && opt_.planner == "direct" && !stopped_ &&
+             !timed_out_;
+    };
+    std::size_t replans = 0;
+    while (going_on() && replans < kReplans) {
+      const std::size_t before = r.tasks_done;
+      TaskResult again = plan_tasks_direct(here());
+      if (!again) break;
+      ++replans;
+      r.tasks_total = r.tasks_done + again.plan->tasks.size();
+      out.placement = again.plan->placement;
+      failure = route_tasks(*again.plan, at, out, r, true);
+      if (r.tasks_done == before) break;
+    }
+    if (!failure && replans > 0)
+      r.fallback = "the direct task planner planned again from where its tasks stalled (" +
+                   std::to_string(replans) + (replans == 1 ? " time)" : " times)");
+    if (going_on()) {
       const std::string first_failure = failure->message;
-      Problem here;
-      here.name = p_.name;
-      here.initial = configuration_of(p_, at.state);
-      here.initial.arm = at.docked.sites;
-      here.expected = p_.expected;
-      here.placement = p_.placement;
-      if (TaskResult rest = plan_tasks_paper(here); rest) {
+      if (TaskResult rest = plan_tasks_paper(here()); rest) {
         r.tasks_total = r.tasks_done + rest.plan->tasks.size();
         out.placement = rest.plan->placement;
         failure = route_tasks(*rest.plan, at, out, r);
@@ -200,13 +223,13 @@ class Planner {
   // layer checks every move against the body as it stands (connected without the cell,
   // valid after landing, target empty), so an order the task planner did not check is safe.
   static constexpr int kDeferrals = 2;
+  static constexpr std::size_t kReplans = 8;  // direct task plans from where the last one stalled
   std::optional<PlanResult> route_tasks(const TaskPlan& tp, Progress& at, Plan& out, PlanResult& r,
                                         bool defer = false) {
     // Searches only ask whether an edge has a motion (first_free: no clearance measured);
     // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
     JointPlanOptions search_joint = opt_.joint;
     search_joint.pick = CandidatePick::first_free;
-    BodyState& state = at.state;
     std::vector<std::size_t> pending(tp.tasks.size());
     for (std::size_t j = 0; j < pending.size(); ++j) pending[j] = j;
     std::vector<int> deferred(tp.tasks.size(), 0);

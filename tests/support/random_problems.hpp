@@ -1,0 +1,24 @@
+// Seeded random problems for the tests: two random connected bodies of one type multiset,
+// shared by the task and planner campaigns so that they draw the same problems.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "cellsat/problem.hpp"
+
+namespace random_problems {
+
+// A connected random shape of n cells grown from the origin by face steps.
+std::vector<cellsat::Vec3i> random_shape(std::mt19937_64& rng, std::size_t n);
+// A random problem of n cells: two random connected bodies of one type multiset (with
+// specialized types unless basic_only), some expected cells naming their id; or nullopt.
+// No arm sites (the task planners need none).
+std::optional<cellsat::Problem> random_problem(std::mt19937_64& rng, std::size_t n, bool basic_only);
+// Docks the arm on two free sites of the initial body that reach each other (the first
+// such pair in a seeded random order); false when there is none.
+bool dock_arm(std::mt19937_64& rng, cellsat::Problem& p);
+
+}  // namespace random_problems
