@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The demo: sets the machine up (Release, apps only), checks the example problem, plans it
-# with the paper's planner, and verifies the plan file it wrote, printing each summary.
+# with the default (direct) planner, and verifies the plan file it wrote, printing each summary.
 #
 #   bash scripts/demo.sh [PROBLEM.yaml]     (default: data/examples/sat16/problem.yaml)
 #
-# The 16-cell example takes about a minute and a half of planning on a 2-core machine;
+# The 16-cell example takes about 16 s of planning on a 2-core machine;
 # data/examples/plate4 is the quick one.
 # Environment: BUILD_DIR (default build), CELLSAT_JOBS (compile jobs), PLAN_OUT (the plan
 # file; default $BUILD_DIR/demo-plan.json), TIME_LIMIT (seconds of planning, default 600).

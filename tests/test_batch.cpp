@@ -211,7 +211,7 @@ TEST_F(Batch, RowPerProblemOrderIndependentOfJobs) {
   EXPECT_EQ(t1[1][status], "ok");
   EXPECT_EQ(t1[1][name], "plate4");
   EXPECT_EQ(t1[1][column(t1, "cells")], "4");
-  EXPECT_EQ(t1[1][column(t1, "planner")], "paper");
+  EXPECT_EQ(t1[1][column(t1, "planner")], "direct");  // the default
   EXPECT_EQ(t1[1][column(t1, "lower_bound_carries")], "2");
   EXPECT_FALSE(t1[1][motions].empty());
   EXPECT_FALSE(t1[1][column(t1, "time_total_ms")].empty());

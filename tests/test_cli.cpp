@@ -190,7 +190,7 @@ TEST_F(Cli, PlanWritesAVerifiedPlanOrNothing) {
   const auto plan = io::load_plan(out.string());
   ASSERT_TRUE(plan) << plan.error.to_string();
   EXPECT_EQ(plan->seed, 3u);
-  EXPECT_EQ(plan->planner, "paper");
+  EXPECT_EQ(plan->planner, "direct");  // the default
 
   const fs::path none = dir_ / "none.json";
   r = invoke("plan " + example("sat16") + " -o " + none.string() + " --time-limit 0.000001");

@@ -38,6 +38,12 @@ Problem small_problem(bool one_type = true) {
   return plan_builder::make_problem(std::move(initial), plan_builder::expected_from(make_body(b), Placement{}, false));
 }
 
+PlanOptions paper_options() {
+  PlanOptions o;
+  o.planner = "paper";
+  return o;
+}
+
 TEST(Planner, KnowsThePaperPlanner) {
   const auto names = planner_names();
   ASSERT_FALSE(names.empty());
@@ -135,7 +141,7 @@ TEST(Planner, SmallProblemPlanPassesVerify) {
 // With four types the paper planner sorts its intermediate rows: a group carry.
 TEST(Planner, SmallProblemWithASortPassesVerify) {
   const Problem p = small_problem(false);
-  const PlanResult r = plan(p, {});
+  const PlanResult r = plan(p, paper_options());
   ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
   const VerifyReport v = verify(p, *r.plan);
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
@@ -155,7 +161,7 @@ TEST(Planner, DirectPlannerPlansWithFewerMotions) {
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
                  << v.violation->message;
   EXPECT_EQ(direct.plan->planner, "direct");
-  const PlanResult paper = plan(p, {});
+  const PlanResult paper = plan(p, paper_options());
   ASSERT_TRUE(paper);
   EXPECT_LT(direct.plan->stats.motions, paper.plan->stats.motions);
   EXPECT_GE(direct.plan->stats.carries, direct.plan->stats.lower_bound_carries);
@@ -166,7 +172,7 @@ TEST(Planner, DirectPlannerPlansWithFewerMotions) {
 TEST(Planner, ProgressReportsEveryTaskInOrder) {
   const Problem p = small_problem(false);
   std::vector<TaskProgress> heard;
-  PlanOptions o;
+  PlanOptions o = paper_options();  // the direct planner reports a put-off task each time it is tried
   o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
   const PlanResult r = plan(p, o);
   ASSERT_TRUE(r) << r.message;
@@ -183,7 +189,7 @@ TEST(Planner, ProgressReportsEveryTaskInOrder) {
   }
   EXPECT_EQ(steps, r.plan->steps.size());
   EXPECT_EQ(evaluations, r.evaluations);
-  const PlanResult quiet = plan(p, {});
+  const PlanResult quiet = plan(p, paper_options());
   ASSERT_TRUE(quiet);
   Plan a = *r.plan, b = *quiet.plan;
   a.stats.time_ms = b.stats.time_ms = {};
@@ -193,7 +199,7 @@ TEST(Planner, ProgressReportsEveryTaskInOrder) {
 // A task that fails is reported too, with its reason, before the result says so.
 TEST(Planner, ProgressReportsTheTaskThatFails) {
   Problem p = small_problem();
-  PlanOptions o;
+  PlanOptions o = paper_options();
   o.route.max_evaluations = 0;  // no motion may be evaluated: the first task that needs one fails
   std::vector<TaskProgress> heard;
   o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
@@ -222,7 +228,7 @@ TEST(Planner, DirectPlansWhereverThePaperPlans) {
     auto p = random_problems::random_problem(rng, n, c % 2 == 0);
     if (!p || !random_problems::dock_arm(rng, *p)) continue;
     ++made;
-    PlanOptions po;
+    PlanOptions po = paper_options();
     po.seed = static_cast<std::uint64_t>(c) + 1;
     const PlanResult paper = plan(*p, po);
     po.planner = "direct";
@@ -253,7 +259,7 @@ TEST(PlannerExamples, Sat16PlansAndVerifies) {
 #endif
   const auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat16/problem.yaml");
   ASSERT_TRUE(p) << p.error.to_string();
-  const PlanResult r = plan(*p, {});
+  const PlanResult r = plan(*p, paper_options());
   ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
   const VerifyReport v = verify(*p, *r.plan);
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
@@ -283,7 +289,7 @@ TEST(PlannerExamples, Sat16DirectPlansWithFewerMotionsThanThePaper) {
   const VerifyReport v = verify(*p, *r.plan);
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
                  << v.violation->message;
-  const PlanResult paper = plan(*p, {});
+  const PlanResult paper = plan(*p, paper_options());
   ASSERT_TRUE(paper) << paper.message;
   EXPECT_LT(r.plan->stats.motions, paper.plan->stats.motions);
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);

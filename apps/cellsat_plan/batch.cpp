@@ -548,7 +548,7 @@ CLI::App* add_batch_command(CLI::App& app, BatchArgs& a) {
   cmd->add_option("--plans", a.plans, "Write each verified plan under this directory (PROBLEM path, .json)");
   std::vector<std::string> planners;
   for (std::string_view p : planner_names()) planners.emplace_back(p);
-  cmd->add_option("--planner", a.planner, "The planner: paper or direct")
+  cmd->add_option("--planner", a.planner, "The planner: direct or paper")
       ->check(CLI::IsMember(planners))
       ->capture_default_str();
   cmd->add_option("--seed", a.seed, "Seed of the random choices (the same for every problem)")->capture_default_str();

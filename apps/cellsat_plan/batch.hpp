@@ -14,7 +14,7 @@ struct BatchArgs {
   std::string csv;        // -o: the CSV summary
   std::string json;       // --json: the same records as JSON
   std::string plans;      // --plans: where each verified plan is written, if anywhere
-  std::string planner = "paper";
+  std::string planner = "direct";
   std::string shard;      // "I/N": problems whose index in the sorted list is I modulo N
   std::uint64_t seed = 1;
   double time_limit = 0.0;  // seconds per problem; 0: none

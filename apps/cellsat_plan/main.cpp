@@ -134,7 +134,7 @@ int verify_command(const std::string& problem_path, const std::string& plan_path
 }
 
 struct PlanArgs {
-  std::string problem, out, planner = "paper";
+  std::string problem, out, planner = "direct";
   std::uint64_t seed = 1;
   double time_limit = 0.0;
   bool no_verify = false;
@@ -213,7 +213,7 @@ int main(int argc, char** argv) {
   CLI::App* plan_cmd = app.add_subcommand("plan", "Plan a problem; the plan is verified, then written atomically");
   plan_cmd->add_option("PROBLEM", plan_args.problem, "The problem file")->required();
   plan_cmd->add_option("-o,--output", plan_args.out, "The plan file to write (JSON)")->required();
-  plan_cmd->add_option("--planner", plan_args.planner, "The planner: paper or direct")->capture_default_str();
+  plan_cmd->add_option("--planner", plan_args.planner, "The planner: direct or paper")->capture_default_str();
   plan_cmd->add_option("--seed", plan_args.seed, "Seed of the random choices")->capture_default_str();
   plan_cmd->add_option("--time-limit", plan_args.time_limit, "Seconds of planning at most (0: no limit)")
       ->check(CLI::NonNegativeNumber)

@@ -51,9 +51,11 @@ struct TaskProgress {
 };
 
 struct PlanOptions {
-  // planner_names(): "paper" (the paper's classify, melt, sort, grow) or "direct" (moves
-  // only the cells that must move; docs/planners.md).
-  std::string planner = "paper";
+  // planner_names(): "direct" (the default: moves only the cells that must move, puts off
+  // tasks without a route, re-plans, and falls back to the paper's planner, so it plans
+  // wherever "paper" does; docs/planners.md) or "paper" (the paper's classify, melt, sort,
+  // grow; docs/paper-planner.md).
+  std::string planner = "direct";
   std::uint64_t seed = 1;
   double time_limit_s = 0.0;      // wall-clock budget; 0: none
   // Asked before every motion evaluation (and between tasks): true stops planning.
