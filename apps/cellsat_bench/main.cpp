@@ -59,7 +59,7 @@ struct BenchArgs {
   std::string baseline;    // empty: SUITE/baseline.json
   std::vector<std::string> planners;  // empty: every planner
   std::string cases;       // regex on the case name (search)
-  double time_limit = 25.0;
+  double time_limit = 30.0;
   unsigned repeats = 3;
   double repeat_below = 10.0;  // seconds: only runs that finished ok faster are repeated
   unsigned jobs = 1;
