@@ -134,7 +134,8 @@ TEST_F(Bench, BaselineVerdicts) {
 
   r = bench("--suite suite --json out.json --repeats 1 --time-limit 120");
   ASSERT_EQ(r.status, 0) << r.out << r.err;
-  for (const json& rec : read_json("out.json")["records"]) EXPECT_EQ(rec["baseline"]["verdict"], "same");
+  json out = read_json("out.json");  // a named value: a range-for over a temporary's member dangles
+  for (const json& rec : out["records"]) EXPECT_EQ(rec["baseline"]["verdict"], "same");
 
   // A baseline with fewer carries than the planner now needs: a regression, exit 1.
   json worse = b;
@@ -144,7 +145,8 @@ TEST_F(Bench, BaselineVerdicts) {
   r = bench("--suite suite --baseline worse.json --json out.json --repeats 1 --time-limit 120");
   EXPECT_EQ(r.status, 1) << r.out << r.err;
   EXPECT_NE(r.out.find("regressed"), std::string::npos) << r.out;
-  for (const json& rec : read_json("out.json")["records"])
+  out = read_json("out.json");
+  for (const json& rec : out["records"])
     EXPECT_EQ(rec["baseline"]["verdict"], rec["planner"] == "paper" ? "regressed" : "same");
 
   // One with more task-layer carries: an improvement, reported, exit 0.
@@ -153,7 +155,8 @@ TEST_F(Bench, BaselineVerdicts) {
   std::ofstream(dir_ / "better.json") << better.dump();
   r = bench("--suite suite --baseline better.json --json out.json --task-only");
   EXPECT_EQ(r.status, 0) << r.out << r.err;
-  for (const json& rec : read_json("out.json")["records"]) EXPECT_EQ(rec["baseline"]["verdict"], "improved");
+  out = read_json("out.json");
+  for (const json& rec : out["records"]) EXPECT_EQ(rec["baseline"]["verdict"], "improved");
 }
 
 TEST_F(Bench, BadArgumentsExit2) {
