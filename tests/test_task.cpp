@@ -15,6 +15,7 @@
 #include "cellsat/task.hpp"
 #include "support/args.hpp"
 #include "support/plan_builder.hpp"
+#include "support/random_problems.hpp"
 
 using namespace cellsat;
 
@@ -132,57 +133,8 @@ void print_counts(const std::string& name, const TaskPlan& plan, const char* not
 
 // ---- random problems --------------------------------------------------------------
 
-std::vector<Vec3i> random_shape(std::mt19937_64& rng, std::size_t n) {
-  std::vector<Vec3i> cells{{0, 0, 0}};
-  std::set<Vec3i> taken{{0, 0, 0}};
-  while (cells.size() < n) {
-    const Vec3i from = cells[std::uniform_int_distribution<std::size_t>(0, cells.size() - 1)(rng)];
-    const Vec3i to = step(from, kDirs[std::uniform_int_distribution<int>(0, 5)(rng)]);
-    if (taken.insert(to).second) cells.push_back(to);
-  }
-  return cells;
-}
-
-// Orientations of a type at a position of a shape whose functional faces face out of it.
-std::vector<Rotation> free_orientations(const CellType& t, Vec3i at, const std::set<Vec3i>& shape) {
-  std::vector<Rotation> out;
-  for (const Rotation& r : Rotation::all()) {
-    bool ok = true;
-    for (Dir d : kDirs)
-      if (!t.has_interface(r.inverse().apply(d)) && shape.count(step(at, d))) ok = false;
-    if (ok) out.push_back(r);
-  }
-  return out;
-}
-
-// Assigns the types to the shape (specialized first, each where it fits); false when some
-// specialized type finds no place.
-bool dress(std::mt19937_64& rng, const std::vector<Vec3i>& shape, std::vector<TypeIndex> types,
-           std::vector<Cell>& out) {
-  const Catalog& cat = Catalog::default_catalog();
-  std::set<Vec3i> occupied(shape.begin(), shape.end());
-  std::stable_sort(types.begin(), types.end(), [&](TypeIndex a, TypeIndex b) {
-    return cat.type(a).functional != 0 && cat.type(b).functional == 0;
-  });
-  std::vector<std::size_t> free_slots(shape.size());
-  for (std::size_t i = 0; i < shape.size(); ++i) free_slots[i] = i;
-  std::shuffle(free_slots.begin(), free_slots.end(), rng);
-  out.assign(shape.size(), Cell{});
-  for (TypeIndex t : types) {
-    bool placed = false;
-    for (std::size_t k = 0; k < free_slots.size(); ++k) {
-      const std::size_t s = free_slots[k];
-      auto rots = free_orientations(cat.type(t), shape[s], occupied);
-      if (rots.empty()) continue;
-      out[s] = Cell{"", t, shape[s], rots[std::uniform_int_distribution<std::size_t>(0, rots.size() - 1)(rng)]};
-      free_slots.erase(free_slots.begin() + static_cast<std::ptrdiff_t>(k));
-      placed = true;
-      break;
-    }
-    if (!placed) return false;
-  }
-  return true;
-}
+using random_problems::dress;
+using random_problems::random_shape;
 
 // A random problem of n cells, or nullopt when the dice made none.
 std::optional<Problem> random_problem(std::mt19937_64& rng, std::size_t n, PlacementMode mode) {

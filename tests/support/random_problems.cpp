@@ -38,6 +38,8 @@ std::vector<Rotation> free_orientations(const CellType& t, Vec3i at, const std::
   return out;
 }
 
+}  // namespace
+
 bool dress(std::mt19937_64& rng, const std::vector<Vec3i>& shape, std::vector<TypeIndex> types,
            std::vector<Cell>& out) {
   const Catalog& cat = Catalog::default_catalog();
@@ -64,8 +66,6 @@ bool dress(std::mt19937_64& rng, const std::vector<Vec3i>& shape, std::vector<Ty
   }
   return true;
 }
-
-}  // namespace
 
 // A random problem of n cells: two random connected bodies of one type multiset (with
 // specialized types unless basic_only), some expected cells naming their id; or nullopt.
