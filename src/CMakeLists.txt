@@ -12,6 +12,7 @@ add_library(cellsat STATIC
   arm/jacobian.cpp
   arm/conditions.cpp
   plan/plan.cpp
+  replay/replay.cpp
   verify/verify.cpp
   collision/world.cpp
   collision/sweep.cpp
