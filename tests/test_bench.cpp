@@ -72,7 +72,8 @@ class Bench : public ::testing::Test {
 };
 
 TEST_F(Bench, OneRecordPerCaseAndPlanner) {
-  const Outcome r = bench("--suite suite --json out.json --no-baseline --repeats 2 --time-limit 120");
+  const Outcome r = bench(
+      "--suite suite --json out.json --no-baseline --repeats 2 --repeat-below 100000 --time-limit 120");
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   const json j = read_json("out.json");
   EXPECT_EQ(j["format"], "cellsat-bench");
@@ -99,7 +100,7 @@ TEST_F(Bench, OneRecordPerCaseAndPlanner) {
     EXPECT_EQ(rec["motions"].get<int>(), rec["carries"].get<int>() + rec["crawls"].get<int>() +
                                              rec["group_carries"].get<int>());
     EXPECT_GE(rec["median_ms"].get<double>(), 0.0);
-    EXPECT_EQ(rec["runs"], 2);  // ok and quick: repeated
+    EXPECT_EQ(rec["runs"], 2);  // ok and within --repeat-below: repeated (a loaded sanitizer run took >10 s)
     EXPECT_EQ(rec["tasks"]["status"], "ok");
     EXPECT_GE(rec["tasks"]["carries"].get<int>(), 1);
     EXPECT_TRUE(rec["tasks"]["tasks"].is_number_unsigned());
