@@ -15,3 +15,13 @@ cellsat_options(cellsat_bench)
 if(CELLSAT_INSTALL)
   install(TARGETS cellsat_bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+# The browser viewer (apps/viewer, docs/viewer.md): built only on request (`--target viewer`,
+# not part of `all`) and only where npm is found, so the C++ build never needs npm.
+find_program(CELLSAT_NPM npm)
+if(CELLSAT_NPM)
+  add_custom_target(viewer
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/build.sh ${PROJECT_BINARY_DIR}
+    COMMENT "Building the browser viewer into ${PROJECT_BINARY_DIR}/viewer (npm ci)"
+    USES_TERMINAL VERBATIM)
+endif()
