@@ -184,6 +184,17 @@ try {
   const played = await page.evaluate(() => { const t = window.viewer.state.time; window.viewer.setPlaying(false); return t; });
   check(played > starts[carry >= 0 ? carry : 0], `play advances the time (${played.toFixed(2)} s)`);
 
+  // The file pickers load the same two files again (as a user without URL parameters would).
+  const pickPlan = await page.$('#pick-plan'), pickGlb = await page.$('#pick-glb');
+  await pickPlan.uploadFile(resolve(args.plan));
+  await page.waitForFunction((name) => document.body.dataset.ready === '1' && window.viewer.state.planName === name, { timeout }, basename(args.plan));
+  await pickGlb.uploadFile(resolve(args.glb));
+  await page.waitForFunction((name) => document.body.dataset.ready === '1' && window.viewer.state.glbName === name, { timeout }, basename(args.glb));
+  const picked = await page.evaluate(() => ({ errors: window.viewerErrors.length, cells: window.viewer.state.cells.size,
+    counter: document.getElementById('step-counter').textContent, plan: window.viewer.state.planName }));
+  check(picked.errors === 0 && picked.cells === plan.stats.cells && picked.plan === basename(args.plan) && picked.counter === `step 1 / ${n}`,
+    `file pickers load the plan and the glTF (${picked.cells} cells, '${picked.counter}')`);
+
   check(pageErrors.length === 0, `no page errors ${JSON.stringify(pageErrors)}`);
   check(failed.length === 0, `no failed requests ${JSON.stringify(failed)}`);
   check(offsite.length === 0, `no requests off the local server ${JSON.stringify(offsite)}`);
