@@ -2,13 +2,14 @@
 # Makes a Debian 12 machine ready to build cellsat, then configures and builds it.
 #
 #   bash scripts/setup.sh [--tests] [--build-dir DIR] [--build-type TYPE]
-#                         [--sanitize LIST] [--jobs N] [--no-deps]
+#                         [--sanitize LIST] [--jobs N] [--target T]... [--no-deps]
 #
 #   --tests           build the test suite too (-DCELLSAT_BUILD_TESTS=ON; default OFF)
 #   --build-dir DIR   build tree, relative to the repository root (default: build)
 #   --build-type T    Release (default), Debug, RelWithDebInfo, MinSizeRel
 #   --sanitize LIST   e.g. address,undefined (-DCELLSAT_SANITIZE; default: none)
 #   --jobs N          parallel compile jobs (default: CELLSAT_JOBS or the number of cores)
+#   --target T        build only target T (repeatable; default: everything)
 #   --no-deps         skip the package check (for machines that are not Debian)
 #
 # Packages: installs what scripts/debian-packages.txt lists and dpkg says is missing;
@@ -25,13 +26,14 @@ build_type=Release
 sanitize=""
 jobs="${CELLSAT_JOBS:-$(nproc 2>/dev/null || echo 2)}"
 deps=1
+targets=()
 
 die() {
   echo "setup.sh: $*" >&2
   exit 2
 }
 usage() {
-  sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 need_value() {
   [[ $# -ge 2 && -n "$2" ]] || die "$1 needs a value (see --help)"
@@ -49,6 +51,8 @@ while [[ $# -gt 0 ]]; do
     --sanitize=*) sanitize="${1#*=}" ;;
     --jobs | -j) need_value "$@"; jobs="$2"; shift ;;
     --jobs=*) jobs="${1#*=}" ;;
+    --target) need_value "$@"; targets+=(--target "$2"); shift ;;
+    --target=*) targets+=(--target "${1#*=}") ;;
     --no-deps) deps=0 ;;
     -h | --help) usage; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
@@ -116,4 +120,4 @@ cmake -S "$root" -B "$build_dir" "${generator[@]}" --log-level=WARNING \
   -DCELLSAT_BUILD_TESTS="$tests" \
   -DCELLSAT_SANITIZE="$sanitize" \
   -DCMAKE_EXPORT_COMPILE_COMMANDS=ON
-cmake --build "$build_dir" --parallel "$jobs"
+cmake --build "$build_dir" --parallel "$jobs" "${targets[@]}"
