@@ -13,6 +13,7 @@ add_library(cellsat STATIC
   arm/conditions.cpp
   plan/plan.cpp
   replay/replay.cpp
+  render/svg.cpp
   verify/verify.cpp
   collision/world.cpp
   collision/sweep.cpp

@@ -3,6 +3,7 @@
 //   check FILE            validate a catalog, configuration or problem and summarise it
 //   verify PROBLEM PLAN   replay a plan and check every invariant of DESIGN §5
 //   batch DIR_OR_MANIFEST -o SUMMARY.csv  plan many problems in parallel (batch.cpp, docs/batch.md)
+//   render PROBLEM [PLAN] --step K -o SNAP.svg  an isometric picture of the body at a step (render.cpp)
 // Exit status: 0 ok, 1 no plan or invalid plan, 2 bad input, 3 internal error (a bug).
 #include <CLI/CLI.hpp>
 
@@ -13,6 +14,7 @@
 #include <string>
 
 #include "batch.hpp"
+#include "render.hpp"
 #include "cellsat/io.hpp"
 #include "cellsat/planner.hpp"
 #include "cellsat/verify.hpp"
@@ -225,6 +227,8 @@ int main(int argc, char** argv) {
   verify_cmd->add_option("PLAN", plan_path, "The plan file (JSON)")->required();
   cellsat_plan::BatchArgs batch_args;
   CLI::App* batch_cmd = cellsat_plan::add_batch_command(app, batch_args);
+  cellsat_plan::RenderArgs render_args;
+  CLI::App* render_cmd = cellsat_plan::add_render_command(app, render_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -236,6 +240,7 @@ int main(int argc, char** argv) {
     if (*check_cmd) return check(file);
     if (*verify_cmd) return verify_command(problem_path, plan_path);
     if (*batch_cmd) return cellsat_plan::batch_command(batch_args);
+    if (*render_cmd) return cellsat_plan::render_command(render_args);
   } catch (const std::exception& e) {
     // The library does not throw; this is the last guard against a crash.
     std::cerr << "cellsat_plan: internal error (please report): " << e.what() << "\n";
