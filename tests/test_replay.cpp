@@ -2,7 +2,8 @@
 // with the plan itself: at each step's start the cells stand where the replayed body puts
 // them and the moving end is docked at `from`; at its end the carried cells have landed
 // where the plan declares them and the end is docked at `to`. Checked on planned,
-// verified plans of plate4 and of seeded random problems (--cases, --seed).
+// verified plans of plate4 and of seeded random problems (--cases, --seed). And the arm's
+// posture is continuous from one step to the next.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -68,6 +69,19 @@ void check_replay(const Problem& p, const Plan& plan, const std::string& name) {
       EXPECT_TRUE(s0.carried[i]) << what;
     }
     EXPECT_EQ(std::count(s0.carried.begin(), s0.carried.end(), true), static_cast<long>(st.moved.size())) << what;
+  }
+  // Between steps both ends stay docked, so the arm cannot change its shape: the posture
+  // that ends step k-1 is the one that starts step k (walked from either end, as the base
+  // may switch). DESIGN §5 does not state this; the planners keep it and the viewer relies on it.
+  for (std::size_t k = 1; k < r->steps(); ++k) {
+    const Scene a = r->at(r->start_of(k) - 1e-9);
+    const Scene b = r->before_step(k);
+    double same = 0, reversed = 0;
+    for (int i = 0; i < 5; ++i) {
+      same = std::max(same, (*a.base * a.arm.points[i] - *b.base * b.arm.points[i]).norm());
+      reversed = std::max(reversed, (*a.base * a.arm.points[i] - *b.base * b.arm.points[4 - i]).norm());
+    }
+    EXPECT_LT(std::min(same, reversed), 1e-3) << name << ": the arm jumps between steps " << k - 1 << " and " << k;
   }
   // After the plan: the final body, and time past the end clamps to it.
   const Scene end = r->at(r->duration() + 10.0);
