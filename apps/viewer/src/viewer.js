@@ -385,32 +385,42 @@ async function readGlb(source) {
 }
 
 // Loads what is given (either or both), then shows time t or the start of step `step`.
+// The two loads are independent: a plan that loads is shown even when its glTF does not.
 async function load({ glb, plan, t, step } = {}) {
   document.body.dataset.ready = '0';
   const started = performance.now();
-  try {
-    if (plan) {
+  const errors = [];
+  if (plan) {
+    try {
       say('loading the plan…');
       const { data, name } = await readPlan(plan);
       setPlan(data, name);
       state.planSource = plan;
+    } catch (error) {
+      errors.push(`cannot load the plan: ${error.message || error}`);
     }
-    if (glb) {
+  }
+  if (glb) {
+    try {
       say('loading the glTF…');
       const { gltf, name } = await readGlb(glb);
       setModel(gltf, name);
       state.glbSource = glb;
+    } catch (error) {
+      errors.push(`cannot load the glTF: ${error.message || error}`);
     }
-    state.step = -2; // force the list, counter and highlight to refresh
-    if (step !== undefined && step !== null) gotoStep(step);
-    else seek(t || 0);
-    await nextFrame();
+  }
+  state.step = -2; // force the list, counter and highlight to refresh
+  if (step !== undefined && step !== null && !Number.isNaN(step)) gotoStep(step);
+  else seek(t || 0);
+  await nextFrame();
+  window.viewerLoadMs = performance.now() - started;
+  if (errors.length) {
+    say(errors.join('; '), true);
+  } else {
     const parts = [state.glbName, state.planName].filter(Boolean);
     const missing = !state.plan ? 'no plan loaded yet' : !state.model ? 'no glTF loaded yet' : '';
-    say(missing || `${parts.join(' + ')} (${Math.round(performance.now() - started)} ms)`);
-    window.viewerLoadMs = performance.now() - started;
-  } catch (error) {
-    say(`cannot load: ${error.message || error}`, true);
+    say(missing || `${parts.join(' + ')} (${Math.round(window.viewerLoadMs)} ms)`);
   }
   document.body.dataset.ready = '1';
 }

@@ -144,7 +144,7 @@ try {
     const top = Math.max(...counts.values());
     return { width: c.width, height: c.height, colours: counts.size, topShare: top / (d.length / 4) };
   });
-  check(pixels.colours > 16 && pixels.topShare < 0.99,
+  check(pixels.colours > 32 && pixels.topShare < 0.9,
     `canvas ${pixels.width}x${pixels.height} is not blank: ${pixels.colours} colours, the commonest ${(100 * pixels.topShare).toFixed(1)}%`);
 
   // A carry: clicking it in the list jumps to its start, its cells are lit and move.
@@ -187,17 +187,26 @@ try {
   // The file pickers load the same two files again (as a user without URL parameters would).
   const pickPlan = await page.$('#pick-plan'), pickGlb = await page.$('#pick-glb');
   await pickPlan.uploadFile(resolve(args.plan));
-  await page.waitForFunction((name) => document.body.dataset.ready === '1' && window.viewer.state.planName === name, { timeout }, basename(args.plan));
+  await page.waitForFunction((name) => document.body.dataset.ready === '1' && (window.viewer.state.planName === name || window.viewerErrors.length > 0), { timeout }, basename(args.plan));
   await pickGlb.uploadFile(resolve(args.glb));
-  await page.waitForFunction((name) => document.body.dataset.ready === '1' && window.viewer.state.glbName === name, { timeout }, basename(args.glb));
+  await page.waitForFunction((name) => document.body.dataset.ready === '1' && (window.viewer.state.glbName === name || window.viewerErrors.length > 0), { timeout }, basename(args.glb));
   const picked = await page.evaluate(() => ({ errors: window.viewerErrors.length, cells: window.viewer.state.cells.size,
     counter: document.getElementById('step-counter').textContent, plan: window.viewer.state.planName }));
   check(picked.errors === 0 && picked.cells === plan.stats.cells && picked.plan === basename(args.plan) && picked.counter === `step 1 / ${n}`,
     `file pickers load the plan and the glTF (${picked.cells} cells, '${picked.counter}')`);
 
+  // ?step=N opens the page at the start of step N.
+  await page.goto(`${url}&step=${middle}`, { waitUntil: 'load', timeout });
+  await page.waitForFunction(() => document.body.dataset.ready === '1', { timeout });
+  const direct = await page.evaluate(() => ({ counter: document.getElementById('step-counter').textContent, t: window.viewer.state.time }));
+  check(direct.counter === `step ${middle} / ${n}` && Math.abs(direct.t - starts[middle - 1]) < 1e-6,
+    `?step=${middle} opens at step ${middle} ('${direct.counter}', ${direct.t.toFixed(2)} s)`);
+
   check(pageErrors.length === 0, `no page errors ${JSON.stringify(pageErrors)}`);
   check(failed.length === 0, `no failed requests ${JSON.stringify(failed)}`);
   check(offsite.length === 0, `no requests off the local server ${JSON.stringify(offsite)}`);
+} catch (error) {
+  check(false, `the test ran to its end (${error.message || error})`);
 } finally {
   await browser.close();
   server.close();
