@@ -189,10 +189,14 @@ function setModel(gltf, name) {
   }
   state.gltf = gltf;
   state.glbName = name;
-  state.model = gltf.scene;
+  // The export is +z up (the plan's world frame, docs/export.md); three.js is +y up.
+  state.model = new THREE.Group();
+  state.model.name = 'z-up';
+  state.model.rotation.x = -Math.PI / 2;
+  state.model.add(gltf.scene);
   state.cells = new Map();
   state.lit = [];
-  scene.add(gltf.scene);
+  scene.add(state.model);
 
   // The loader sanitises node names (`cell c01` -> `cell_c01`); read the originals from
   // the file's own node list through the loader's object -> node index associations.
@@ -221,7 +225,8 @@ function setModel(gltf, name) {
   } else {
     say(`${name}: no animation 'plan'; showing the still scene`, true);
   }
-  frameModel(gltf.scene);
+  state.model.updateMatrixWorld(true);
+  frameModel(state.model);
 }
 
 function litMaterial(mesh) {
@@ -410,6 +415,13 @@ async function load({ glb, plan, t, step } = {}) {
       errors.push(`cannot load the glTF: ${error.message || error}`);
     }
   }
+  if (!state.plan && state.gltf) {
+    // No plan JSON: the export's extras.cellsat (docs/export.md) still hold the steps.
+    const extras = state.gltf.userData && state.gltf.userData.cellsat;
+    if (extras && Array.isArray(extras.steps)) {
+      setPlan(planFromExtras(extras), `${state.glbName} (steps from the glTF; no plan stats)`);
+    }
+  }
   state.step = -2; // force the list, counter and highlight to refresh
   if (step !== undefined && step !== null && !Number.isNaN(step)) gotoStep(step);
   else seek(t || 0);
@@ -423,6 +435,18 @@ async function load({ glb, plan, t, step } = {}) {
     say(missing || `${parts.join(' + ')} (${Math.round(window.viewerLoadMs)} ms)`);
   }
   document.body.dataset.ready = '1';
+}
+
+// A plan-shaped object from the export's extras.cellsat: ops, sites, moved cells and step
+// times, but no joint rows and none of the plan's stats but the duration.
+function planFromExtras(extras) {
+  const steps = extras.steps.map((step) => ({
+    op: step.op, base: step.base, from: step.from, to: step.to,
+    moved: (step.moved || []).map((m) => (typeof m === 'string' ? { cell: m } : m)),
+    joints: { t: [0, Number(step.duration_s) || 0] },
+  }));
+  return { format: 'cellsat-plan', planner: extras.planner, steps,
+    stats: { motions: steps.length, duration_s: extras.duration_s } };
 }
 
 function filesFrom(list) {

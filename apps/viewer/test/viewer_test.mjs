@@ -202,6 +202,15 @@ try {
   check(direct.counter === `step ${middle} / ${n}` && Math.abs(direct.t - starts[middle - 1]) < 1e-6,
     `?step=${middle} opens at step ${middle} ('${direct.counter}', ${direct.t.toFixed(2)} s)`);
 
+  // The .glb alone: the steps come from its extras.cellsat (when the export has them).
+  const glbOnly = `${origin}/index.html?glb=data/${encodeURIComponent(basename(args.glb))}&step=${middle}`;
+  await page.goto(glbOnly, { waitUntil: 'load', timeout });
+  await page.waitForFunction(() => document.body.dataset.ready === '1', { timeout });
+  const alone = await page.evaluate(() => ({ extras: Boolean(window.viewer.state.gltf && window.viewer.state.gltf.userData.cellsat),
+    counter: document.getElementById('step-counter').textContent }));
+  if (alone.extras) check(alone.counter === `step ${middle} / ${n}`, `the .glb alone (extras.cellsat) opens at step ${middle} ('${alone.counter}')`);
+  else console.log('note: the .glb has no extras.cellsat; not checking the .glb alone');
+
   check(pageErrors.length === 0, `no page errors ${JSON.stringify(pageErrors)}`);
   check(failed.length === 0, `no failed requests ${JSON.stringify(failed)}`);
   check(offsite.length === 0, `no requests off the local server ${JSON.stringify(offsite)}`);
