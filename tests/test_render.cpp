@@ -5,13 +5,13 @@
 // command writes a picture at any step of a plan, or nothing and exit 2 for a step the
 // plan does not have, exit 1 for a plan that cannot be followed.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -108,6 +108,26 @@ TEST(Render, CellsAreDrawnBackToFront) {
     const Cell& c = body.cell(body.find(id));
     EXPECT_GE(c.at.x + c.at.y + c.at.z, last) << id;
     last = c.at.x + c.at.y + c.at.z;
+  }
+}
+
+// From any of the eight corners a block shows 9 faces on each of the three sides facing
+// that corner, drawn in order of depth along the view direction.
+TEST(Render, EveryCornerViewShowsThreeSidesBackToFront) {
+  const Configuration body = block(3);
+  for (int corner = 0; corner < 8; ++corner) {
+    SvgOptions o;
+    o.view = {corner & 1 ? -1 : 1, corner & 2 ? -1 : 1, corner & 4 ? -1 : 1};
+    const std::string svg = render_svg(body, at_rest(body), ArmModel{}, o);
+    expect_well_formed(svg);
+    EXPECT_EQ(polygons_of(svg, "cell"), 27u) << corner;
+    std::int64_t last = std::numeric_limits<std::int64_t>::min();
+    for (const std::string& id : drawn_cells(svg)) {
+      const Cell& c = body.cell(body.find(id));
+      const std::int64_t depth = o.view[0] * c.at.x + o.view[1] * c.at.y + o.view[2] * c.at.z;
+      EXPECT_GE(depth, last) << corner << " " << id;
+      last = depth;
+    }
   }
 }
 
@@ -245,7 +265,8 @@ TEST_F(RenderCli, WritesPicturesOfAPlan) {
   ASSERT_TRUE(loaded);
   const std::string n = std::to_string(loaded->steps.size());
   const std::string svg = (dir_ / "snap.svg").string();
-  for (const std::string& what : std::vector<std::string>{"--step 0", "--step end", "--step " + n, "--time 1.5", "--expected"}) {
+  for (const std::string& what :
+       std::vector<std::string>{"--step 0", "--step end", "--step " + n, "--time 1.5", "--expected"}) {
     fs::remove(svg);
     const Outcome r = run("render " + kPlate4 + " " + plan + " " + what + " -o " + svg);
     ASSERT_EQ(r.status, 0) << what << ": " << r.err;
@@ -260,6 +281,9 @@ TEST_F(RenderCli, WritesPicturesOfAPlan) {
   const Outcome r = run("render " + kPlate4 + " -o " + svg + " --title 'plate4, before'");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(slurp(svg).find("plate4, before"), std::string::npos);
+  const Outcome v = run("render " + kPlate4 + " " + plan + " --view=-x+y-z --scale 10 --no-legend -o " + svg);
+  ASSERT_EQ(v.status, 0) << v.err;
+  EXPECT_EQ(slurp(svg).find("class=\"legend\""), std::string::npos);
 }
 
 // A step the plan does not have, a step without a plan, a bad file, an unwritable
@@ -272,8 +296,9 @@ TEST_F(RenderCli, RefusesWhatItCannotDraw) {
   const std::string svg = (dir_ / "snap.svg").string();
   const std::string past = std::to_string(loaded->steps.size() + 1);
   for (const std::string& args :
-       {kPlate4 + " " + plan + " --step " + past, kPlate4 + " " + plan + " --step -1", kPlate4 + " " + plan + " --step x",
-        kPlate4 + " --step 1", kPlate4 + " --time 1", kPlate4 + " " + plan + " --step 0 --expected",
+       {kPlate4 + " " + plan + " --step " + past, kPlate4 + " " + plan + " --step -1",
+        kPlate4 + " " + plan + " --step x", kPlate4 + " --step 1", kPlate4 + " --time 1",
+        kPlate4 + " " + plan + " --step 0 --expected", kPlate4 + " " + plan + " --view x+y+z",
         (dir_ / "missing.yaml").string() + " " + plan, kPlate4 + " " + (dir_ / "missing.json").string()}) {
     const Outcome r = run("render " + args + " -o " + svg);
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;

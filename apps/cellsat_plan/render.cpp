@@ -3,6 +3,7 @@
 // It follows the plan without verifying it, so that a broken plan can be looked at too.
 #include "render.hpp"
 
+#include <array>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -40,6 +41,18 @@ std::optional<std::size_t> parse_step(const std::string& text, std::size_t steps
   return static_cast<std::size_t>(std::stoul(text));
 }
 
+// "+x+y+z" and the like: the signs of the view direction's axes.
+std::optional<std::array<int, 3>> parse_view(const std::string& text) {
+  if (text.size() != 6) return std::nullopt;
+  std::array<int, 3> signs{};
+  for (int i = 0; i < 3; ++i) {
+    const char sign = text[2 * i], axis = text[2 * i + 1];
+    if ((sign != '+' && sign != '-') || axis != "xyz"[i]) return std::nullopt;
+    signs[i] = sign == '+' ? 1 : -1;
+  }
+  return signs;
+}
+
 std::string step_words(const Step& st) {
   std::string out(to_string(st.op));
   for (std::size_t i = 0; i < st.moved.size(); ++i) out += (i ? ", " : " ") + st.moved[i].cell;
@@ -72,16 +85,23 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& a) {
   cmd->add_option("PLAN", a.plan, "The plan file (JSON); without it, the initial body (step 0) or --expected");
   cmd->add_option("-o,--output", a.out, "The SVG file to write")->required();
   CLI::Option* step = cmd->add_option(
-      "--step", a.step, "K: the body before step K, counted from 0; the number of steps or 'end': after the last (default 0)");
+      "--step", a.step,
+      "K: the body before step K, counted from 0; the number of steps or 'end': after the last (default 0)");
   CLI::Option* time = cmd->add_option("--time", a.time, "Seconds into the plan: the body and arm at that moment")
                           ->check(CLI::NonNegativeNumber);
   CLI::Option* expected = cmd->add_flag(
-      "--expected", a.expected, "The expected configuration, placed as the plan places it (without a plan: as the lower bound does)");
+      "--expected", a.expected,
+      "The expected configuration, placed as the plan places it (without a plan: as the lower bound does)");
   step->excludes(time)->excludes(expected);
   time->excludes(expected);
   cmd->add_option("--arm", a.arm, "The assembling cell's parameters (YAML; default: the paper's)");
   cmd->add_option("--title", a.title, "The title line (default: the problem and the step)");
   cmd->add_option("--scale", a.scale, "Pixels per cell side")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  cmd->add_option("--view", a.view, "The corner the body is seen from: +x+y+z, -x+y+z, ..., +x-y-z")
+      ->check(CLI::Validator(
+          [](std::string& v) { return parse_view(v) ? std::string() : "expected [+-]x[+-]y[+-]z, found '" + v + "'"; },
+          "VIEW"))
+      ->capture_default_str();
   cmd->add_flag("--no-legend", a.no_legend, "Leave out the key of cell types");
   return cmd;
 }
@@ -105,6 +125,7 @@ int render_command(const RenderArgs& a) {
   SvgOptions options;
   options.scale = a.scale;
   options.legend = !a.no_legend;
+  options.view = *parse_view(a.view);  // checked when parsed
   std::string title;
   std::string svg;
   const std::string& name = problem->name;
@@ -136,20 +157,21 @@ int render_command(const RenderArgs& a) {
     if (a.time >= 0.0) {
       scene = replay->at(a.time);
       k = scene.step;
-      title = name + ": t = " + seconds(std::min(a.time, replay->duration())) + " s of " +
-              seconds(replay->duration()) + " s, " +
+      title = name + ": t = " + seconds(std::min(a.time, replay->duration())) + " s of " + seconds(replay->duration()) +
+              " s, " +
               (k < n ? "step " + std::to_string(k) + " of " + std::to_string(n) + ": " + step_words(plan->steps[k])
                      : "after the last step");
     } else {
       const auto parsed = parse_step(a.step, n);
       if (!parsed || *parsed > n)
-        return usage("--step " + a.step + ": the plan " + a.plan + " has " + std::to_string(n) +
-                     " steps: give 0.." + std::to_string(n) + " or 'end'");
+        return usage("--step " + a.step + ": the plan " + a.plan + " has " + std::to_string(n) + " steps: give 0.." +
+                     std::to_string(n) + " or 'end'");
       k = *parsed;
       scene = replay->before_step(k);
-      title = name + ": " +
-              (k < n ? "before step " + std::to_string(k) + " of " + std::to_string(n) + ": " + step_words(plan->steps[k])
-                     : "after the last step (" + std::to_string(n) + " steps)");
+      title =
+          name + ": " +
+          (k < n ? "before step " + std::to_string(k) + " of " + std::to_string(n) + ": " + step_words(plan->steps[k])
+                 : "after the last step (" + std::to_string(n) + " steps)");
     }
     const Configuration& body = replay->body_before(k);
     // A plan without steps has no posture to take the arm from: it rests docked.

@@ -10,14 +10,15 @@ namespace cellsat_plan {
 
 struct RenderArgs {
   std::string problem;
-  std::string plan;      // optional: without it only the initial (step 0) or expected body
-  std::string out;       // -o: the SVG file
-  std::string step;      // K (0..steps; steps: after the last) or "end"; empty: 0
-  double time = -1.0;    // --time: seconds into the plan instead of a step; < 0: not given
-  bool expected = false; // the expected configuration, placed as the plan (or lower bound) places it
-  std::string arm;       // --arm: the assembling cell's parameters (default: the paper's)
-  std::string title;     // replaces the generated title
-  double scale = 32.0;   // pixels per cell side
+  std::string plan;             // optional: without it only the initial (step 0) or expected body
+  std::string out;              // -o: the SVG file
+  std::string step;             // K (0..steps; steps: after the last) or "end"; empty: 0
+  double time = -1.0;           // --time: seconds into the plan instead of a step; < 0: not given
+  bool expected = false;        // the expected configuration, placed as the plan (or lower bound) places it
+  std::string arm;              // --arm: the assembling cell's parameters (default: the paper's)
+  std::string title;            // replaces the generated title
+  double scale = 32.0;          // pixels per cell side
+  std::string view = "+x+y+z";  // the corner the body is seen from
   bool no_legend = false;
 };
 

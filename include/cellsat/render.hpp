@@ -3,6 +3,7 @@
 // writing it to a file is the caller's (io::write_text_atomically).
 #pragma once
 
+#include <array>
 #include <string>
 #include <string_view>
 
@@ -19,14 +20,16 @@ struct SvgOptions {
   bool legend = true;    // a key of the types in the body and their colours
   // Outline the cells the scene marks as carried (the payload of the step under way).
   bool highlight_carried = true;
+  // The corner the body is seen from: the signs of the view direction's x, y, z.
+  std::array<int, 3> view{1, 1, 1};
 };
 
-// The body seen from the (+1, +1, +1) direction, world +z up: cells at the scene's poses
-// (scene.cells indexes body's cells; body gives their types and ids), faces shaded by
-// their direction, functional faces dark with an inset, faces between two cells that
-// rest on the lattice left out. The arm's links are drawn when the scene has a posture
-// (scene.base). Back-to-front order is exact between lattice cells and approximate (by
-// the centre of each short piece) for the arm and for cells in motion.
+// The body seen from the corner direction options.view, world +z up: cells at the
+// scene's poses (scene.cells indexes body's cells; body gives their types and ids), faces
+// shaded by their direction, a dark mark on each functional face, faces between two
+// cells that rest on the lattice left out. The arm's links are drawn when the scene has
+// a posture (scene.base). Back-to-front order is exact between lattice cells and
+// approximate (by the centre of each short piece) for the arm and for cells in motion.
 std::string render_svg(const Configuration& body, const Scene& scene, const ArmModel& arm,
                        const SvgOptions& options = {});
 

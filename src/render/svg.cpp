@@ -16,11 +16,18 @@
 namespace cellsat {
 namespace {
 
-// The isometric camera looks at the body from +x +y +z; screen x runs along kRight, screen
-// y (SVG: downwards) against kUp, and depth grows towards the viewer.
-Eigen::Vector3d to_viewer() { return Eigen::Vector3d(1, 1, 1).normalized(); }
-Eigen::Vector3d screen_right() { return Eigen::Vector3d(-1, 1, 0).normalized(); }
-Eigen::Vector3d screen_up() { return Eigen::Vector3d(-1, -1, 2).normalized(); }
+// The isometric camera looks at the body from one corner direction (±1, ±1, ±1): screen x
+// runs along `right`, screen y (SVG: downwards) against `up` (world +z stays up), and
+// depth grows towards the viewer.
+struct Camera {
+  Eigen::Vector3d to_viewer, right, up;
+  explicit Camera(const std::array<int, 3>& corner) {
+    to_viewer = Eigen::Vector3d(corner[0] < 0 ? -1 : 1, corner[1] < 0 ? -1 : 1, corner[2] < 0 ? -1 : 1).normalized();
+    right = Eigen::Vector3d::UnitZ().cross(to_viewer).normalized();
+    up = to_viewer.cross(right);
+  }
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const { return {p.dot(right), -p.dot(up)}; }
+};
 // Light from above and a little from +x, so that the three visible faces of a cube differ.
 Eigen::Vector3d light() { return Eigen::Vector3d(0.45, 0.25, 1.0).normalized(); }
 
@@ -53,12 +60,18 @@ Rgb from_hsl(double h, double s, double l) {
   const double c = (1 - std::abs(2 * l - 1)) * s, hp = h / 60.0;
   const double x = c * (1 - std::abs(std::fmod(hp, 2.0) - 1));
   Rgb r;
-  if (hp < 1) r = {c, x, 0};
-  else if (hp < 2) r = {x, c, 0};
-  else if (hp < 3) r = {0, c, x};
-  else if (hp < 4) r = {0, x, c};
-  else if (hp < 5) r = {x, 0, c};
-  else r = {c, 0, x};
+  if (hp < 1)
+    r = {c, x, 0};
+  else if (hp < 2)
+    r = {x, c, 0};
+  else if (hp < 3)
+    r = {0, c, x};
+  else if (hp < 4)
+    r = {0, x, c};
+  else if (hp < 5)
+    r = {x, 0, c};
+  else
+    r = {c, 0, x};
   const double m = l - c / 2;
   return {r.r + m, r.g + m, r.b + m};
 }
@@ -66,12 +79,23 @@ Rgb from_hsl(double h, double s, double l) {
 std::string escape(std::string_view text) {
   std::string out;
   for (char ch : text) switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += ch;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += ch;
     }
   return out;
 }
@@ -98,12 +122,10 @@ struct Piece {
   std::vector<Polygon> polygons;
 };
 
-Eigen::Vector2d project(const Eigen::Vector3d& p) { return {p.dot(screen_right()), -p.dot(screen_up())}; }
-
 // The corners of a box face: axis a (0..2), side s (±1), box given by its pose, centre
 // and half sides in its own frame.
 std::array<Eigen::Vector3d, 4> face_corners(const Eigen::Isometry3d& pose, const Eigen::Vector3d& centre,
-                                           const Eigen::Vector3d& half, int a, int s, double shrink = 1.0) {
+                                            const Eigen::Vector3d& half, int a, int s, double shrink = 1.0) {
   const int b = (a + 1) % 3, c = (a + 2) % 3;
   Eigen::Vector3d mid = centre;
   mid[a] += s * half[a];
@@ -113,9 +135,9 @@ std::array<Eigen::Vector3d, 4> face_corners(const Eigen::Isometry3d& pose, const
   return {pose * (mid + eb + ec), pose * (mid - eb + ec), pose * (mid - eb - ec), pose * (mid + eb - ec)};
 }
 
-Polygon polygon(const std::array<Eigen::Vector3d, 4>& corners, const std::string& fill) {
+Polygon polygon(const Camera& camera, const std::array<Eigen::Vector3d, 4>& corners, const std::string& fill) {
   Polygon p;
-  for (const Eigen::Vector3d& c : corners) p.points.push_back(project(c));
+  for (const Eigen::Vector3d& c : corners) p.points.push_back(camera.project(c));
   p.fill = fill;
   return p;
 }
@@ -197,7 +219,8 @@ Scene resting_scene(const Configuration& body, const ArmModel& arm) {
 }
 
 std::string render_svg(const Configuration& body, const Scene& scene, const ArmModel& arm, const SvgOptions& o) {
-  const Eigen::Vector3d view = to_viewer();
+  const Camera camera(o.view);
+  const Eigen::Vector3d view = camera.to_viewer;
   std::vector<Piece> pieces;
 
   // Faces between two cells resting on the lattice are hidden: only such cells count as
@@ -230,11 +253,12 @@ std::string render_svg(const Configuration& body, const Scene& scene, const ArmM
       }
       const double k = shade(normal);
       const int a = axis_of(local), s = sign_of(local);
-      piece.polygons.push_back(polygon(face_corners(pose, Eigen::Vector3d::Zero(), unit_half, a, s), to_hex(scaled(colour, k))));
+      piece.polygons.push_back(
+          polygon(camera, face_corners(pose, Eigen::Vector3d::Zero(), unit_half, a, s), to_hex(scaled(colour, k))));
       // A functional face (no interface): a dark mark on it.
       if (!type.has_interface(local))
-        piece.polygons.push_back(
-            polygon(face_corners(pose, Eigen::Vector3d::Zero(), unit_half, a, s, kInset), to_hex(scaled(colour, 0.35 * k))));
+        piece.polygons.push_back(polygon(camera, face_corners(pose, Eigen::Vector3d::Zero(), unit_half, a, s, kInset),
+                                         to_hex(scaled(colour, 0.35 * k))));
     }
     if (!piece.polygons.empty()) pieces.push_back(std::move(piece));
   }
@@ -260,16 +284,16 @@ std::string render_svg(const Configuration& body, const Scene& scene, const ArmM
           if (a == 2 && ((s < 0 && j > 0) || (s > 0 && j + 1 < count))) continue;
           const Eigen::Vector3d normal = frame.linear() * unit(local).cast();
           if (normal.dot(view) <= kFaceFacing) continue;
-          piece.polygons.push_back(polygon(face_corners(frame, centre, half, a, s), to_hex(scaled(steel, shade(normal)))));
+          piece.polygons.push_back(
+              polygon(camera, face_corners(frame, centre, half, a, s), to_hex(scaled(steel, shade(normal)))));
         }
         if (!piece.polygons.empty()) pieces.push_back(std::move(piece));
       }
     }
   }
 
-  std::sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) {
-    return a.depth != b.depth ? a.depth < b.depth : a.order < b.order;
-  });
+  std::sort(pieces.begin(), pieces.end(),
+            [](const Piece& a, const Piece& b) { return a.depth != b.depth ? a.depth < b.depth : a.order < b.order; });
 
   // Layout: title on top, the drawing below it, the legend to its right.
   Eigen::Vector2d lo(0, 0), hi(0, 0);
@@ -290,8 +314,9 @@ std::string render_svg(const Configuration& body, const Scene& scene, const ArmM
     std::vector<std::size_t> count(body.catalog().size(), 0);
     for (const Cell& c : body.cells()) ++count[c.type];
     for (std::size_t t = 0; t < count.size(); ++t)
-      if (count[t]) legend.push_back({body.catalog().type(static_cast<TypeIndex>(t)).name,
-                                      type_colour(body.catalog().type(static_cast<TypeIndex>(t)).name), count[t]});
+      if (count[t])
+        legend.push_back({body.catalog().type(static_cast<TypeIndex>(t)).name,
+                          type_colour(body.catalog().type(static_cast<TypeIndex>(t)).name), count[t]});
   }
   std::size_t longest = 0;
   for (const Entry& e : legend) longest = std::max(longest, e.name.size() + 2 + std::to_string(e.count).size());
