@@ -234,8 +234,11 @@ function litMaterial(mesh) {
     const paint = (material) => {
       const m = material.clone();
       if (m.emissive) {
+        // Emissive light adds to the lit colour, so a bright base (the gold controllers)
+        // would only get brighter: darken the base colour, let the emissive orange show.
+        if (m.color) m.color.multiplyScalar(0.25);
         m.emissive.copy(HIGHLIGHT);
-        m.emissiveIntensity = 0.8;
+        m.emissiveIntensity = 1.0;
       } else if (m.color) {
         m.color.copy(HIGHLIGHT);
       }
