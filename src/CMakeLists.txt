@@ -50,6 +50,7 @@ add_library(cellsat_io STATIC
   io/plan_io.cpp
   io/arm_io.cpp
   io/mesh_io.cpp
+  export/glb.cpp
 )
 add_library(cellsat::io ALIAS cellsat_io)
 set_target_properties(cellsat_io PROPERTIES EXPORT_NAME io)

@@ -72,3 +72,8 @@ if(TARGET test_bench)
     add_dependencies(test_bench cellsat_bench)
   endif()
 endif()
+
+# test_export re-imports the exported .glb with assimp.
+if(TARGET test_export)
+  target_link_libraries(test_export PRIVATE assimp::assimp)
+endif()

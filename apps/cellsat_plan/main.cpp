@@ -3,6 +3,7 @@
 //   check FILE            validate a catalog, configuration or problem and summarise it
 //   verify PROBLEM PLAN   replay a plan and check every invariant of DESIGN §5
 //   batch DIR_OR_MANIFEST -o SUMMARY.csv  plan many problems in parallel (batch.cpp, docs/batch.md)
+//   export PROBLEM PLAN -o OUT.glb  the plan as an animated glTF 2.0 binary (export.cpp, docs/export.md)
 //   render PROBLEM [PLAN] --step K -o SNAP.svg  an isometric picture of the body at a step (render.cpp)
 // Exit status: 0 ok, 1 no plan or invalid plan, 2 bad input, 3 internal error (a bug).
 #include <CLI/CLI.hpp>
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "batch.hpp"
+#include "export.hpp"
 #include "render.hpp"
 #include "cellsat/io.hpp"
 #include "cellsat/planner.hpp"
@@ -227,6 +229,8 @@ int main(int argc, char** argv) {
   verify_cmd->add_option("PLAN", plan_path, "The plan file (JSON)")->required();
   cellsat_plan::BatchArgs batch_args;
   CLI::App* batch_cmd = cellsat_plan::add_batch_command(app, batch_args);
+  cellsat_plan::ExportArgs export_args;
+  CLI::App* export_cmd = cellsat_plan::add_export_command(app, export_args);
   cellsat_plan::RenderArgs render_args;
   CLI::App* render_cmd = cellsat_plan::add_render_command(app, render_args);
   try {
@@ -240,6 +244,7 @@ int main(int argc, char** argv) {
     if (*check_cmd) return check(file);
     if (*verify_cmd) return verify_command(problem_path, plan_path);
     if (*batch_cmd) return cellsat_plan::batch_command(batch_args);
+    if (*export_cmd) return cellsat_plan::export_command(export_args);
     if (*render_cmd) return cellsat_plan::render_command(render_args);
   } catch (const std::exception& e) {
     // The library does not throw; this is the last guard against a crash.
