@@ -20,7 +20,7 @@ const ui = {
   view: $('view'), message: $('message'), stats: $('stats').tBodies[0], steps: $('steps'),
   back: $('step-back'), play: $('play'), forward: $('step-forward'), timeline: $('timeline'),
   time: $('time'), counter: $('step-counter'), speed: $('speed'),
-  pickGlb: $('pick-glb'), pickPlan: $('pick-plan'),
+  pickGlb: $('pick-glb'), pickPlan: $('pick-plan'), info: $('step-info'),
 };
 
 // --- state ----------------------------------------------------------------------------
@@ -305,7 +305,14 @@ function seek(t) {
       li.scrollIntoView({ block: 'nearest' });
     }
     highlight(k >= 0 ? state.plan.steps[k] : null);
+    ui.info.textContent = k >= 0 ? stepText(state.plan.steps[k], k) : '';
   }
+}
+
+function stepText(step, k) {
+  const moved = (step.moved || []).map((m) => m.cell).join(', ');
+  return `step ${k + 1}: ${step.op}${moved ? ' ' + moved : ''} — base ${siteText(step.base)}, ` +
+    `end ${siteText(step.from)} → ${siteText(step.to)}, ${stepDuration(step).toFixed(2)} s`;
 }
 
 function gotoStep(k) {
@@ -345,9 +352,15 @@ ui.timeline.addEventListener('input', () => {
   seek(Number(ui.timeline.value));
 });
 ui.speed.addEventListener('change', () => { state.speed = Number(ui.speed.value) || 1; });
+// Buttons clicked with the mouse do not take the focus, so that space stays play/pause
+// (a focused button would also be clicked by it). Keys typed into a field stay there.
+for (const button of document.querySelectorAll('footer button')) {
+  button.addEventListener('mousedown', (event) => event.preventDefault());
+}
 window.addEventListener('keydown', (event) => {
-  if (event.target.closest && event.target.closest('input, select')) return;
-  if (event.key === ' ') { setPlaying(!state.playing); event.preventDefault(); }
+  const target = event.target.closest ? event.target : document.body;
+  if (target.closest('input, select, textarea')) return;
+  if (event.key === ' ' && !target.closest('button')) { setPlaying(!state.playing); event.preventDefault(); }
   else if (event.key === 'ArrowLeft') { stepBack(); event.preventDefault(); }
   else if (event.key === 'ArrowRight') { stepForward(); event.preventDefault(); }
 });

@@ -184,6 +184,18 @@ try {
   const played = await page.evaluate(() => { const t = window.viewer.state.time; window.viewer.setPlaying(false); return t; });
   check(played > starts[carry >= 0 ? carry : 0], `play advances the time (${played.toFixed(2)} s)`);
 
+  // Keys: space plays and pauses (also after clicking a button), arrows step.
+  await page.click('#step-back');
+  const keyed = [];
+  for (const key of ['Space', 'Space', 'ArrowRight', 'ArrowRight', 'ArrowLeft']) {
+    await page.keyboard.press(key);
+    keyed.push(await page.evaluate(() => `${window.viewer.state.playing ? 'playing' : 'paused'} ${window.viewer.state.step + 1}`));
+  }
+  const k0 = Number(keyed[1].split(' ')[1]);
+  check(keyed[0].startsWith('playing') && keyed[1].startsWith('paused') &&
+    keyed[2] === `paused ${Math.min(k0 + 1, n)}` && keyed[3] === `paused ${Math.min(k0 + 2, n)}` && keyed[4] === `paused ${Math.min(k0 + 1, n)}`,
+  `keys space, space, right, right, left: ${keyed.join(', ')}`);
+
   // The file pickers load the same two files again (as a user without URL parameters would).
   const pickPlan = await page.$('#pick-plan'), pickGlb = await page.$('#pick-glb');
   await pickPlan.uploadFile(resolve(args.plan));
