@@ -69,7 +69,7 @@ const middle = Math.ceil(n / 2); // 1-based, as the counter shows it
 
 const chromiumArgs = ['--headless=new', '--no-first-run', '--no-default-browser-check',
   '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--ignore-gpu-blocklist',
-  '--window-size=1280,800'];
+  '--window-size=1280,800', '--disable-dev-shm-usage'];
 if (process.getuid && process.getuid() === 0) chromiumArgs.push('--no-sandbox');
 const browser = await puppeteer.launch({ executablePath: args.chromium, args: chromiumArgs, headless: true, protocolTimeout: timeout });
 try {
@@ -206,6 +206,26 @@ try {
     counter: document.getElementById('step-counter').textContent, plan: window.viewer.state.planName }));
   check(picked.errors === 0 && picked.cells === plan.stats.cells && picked.plan === basename(args.plan) && picked.counter === `step 1 / ${n}`,
     `file pickers load the plan and the glTF (${picked.cells} cells, '${picked.counter}')`);
+
+  // Dropping the two files on the page loads them (a synthetic drop of File objects).
+  await page.evaluate(() => window.viewer.seek(window.viewer.state.duration));
+  const dropped = await page.evaluate(async (glbUrl, planUrl) => {
+    const transfer = new DataTransfer();
+    for (const url of [glbUrl, planUrl]) {
+      const blob = await (await fetch(url)).blob();
+      transfer.items.add(new File([blob], url.split('/').pop()));
+    }
+    window.dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, bubbles: true, cancelable: true }));
+    const deadline = performance.now() + 60000;
+    while (document.body.dataset.ready !== '1' || window.viewer.state.time !== 0) {
+      if (performance.now() > deadline || window.viewerErrors.length) break;
+      await new Promise((ok) => setTimeout(ok, 50));
+    }
+    return { errors: window.viewerErrors.length, t: window.viewer.state.time, cells: window.viewer.state.cells.size,
+      counter: document.getElementById('step-counter').textContent };
+  }, `data/${encodeURIComponent(basename(args.glb))}`, `data/${encodeURIComponent(basename(args.plan))}`);
+  check(dropped.errors === 0 && dropped.t === 0 && dropped.cells === plan.stats.cells && dropped.counter === `step 1 / ${n}`,
+    `dropping the two files loads them (${dropped.cells} cells, '${dropped.counter}')`);
 
   // ?step=N opens the page at the start of step N.
   await page.goto(`${url}&step=${middle}`, { waitUntil: 'load', timeout });
