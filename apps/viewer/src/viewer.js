@@ -438,6 +438,11 @@ async function load({ glb, plan, t, step } = {}) {
       setPlan(planFromExtras(extras), `${state.glbName} (steps from the glTF; no plan stats)`);
     }
   }
+  if (!state.plan && state.action) {
+    // Neither a plan nor steps in the file: the animation can still be scrubbed.
+    state.duration = state.action.getClip().duration;
+    ui.timeline.max = String(state.duration);
+  }
   state.step = -2; // force the list, counter and highlight to refresh
   if (step !== undefined && step !== null && !Number.isNaN(step)) gotoStep(step);
   else seek(t || 0);
