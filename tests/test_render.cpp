@@ -1,7 +1,8 @@
 // The isometric SVG snapshots (cellsat::render_svg, cellsat_plan render). A picture is
 // right when it draws what a viewer from (+1, +1, +1) sees: of a lattice body exactly the
 // +x, +y, +z faces that no cell covers, back to front, a mark on each visible functional
-// face, the arm's four links when there is a posture, and the payload outlined. The
+// face and its mesh in front of it, the arm's four links when there is a posture, and the
+// payload outlined. The
 // command writes a picture at any step of a plan, or nothing and exit 2 for a step the
 // plan does not have, exit 1 for a plan that cannot be followed.
 #include <gtest/gtest.h>
@@ -138,6 +139,23 @@ TEST(Render, VisibleFunctionalFacesAreMarked) {
   EXPECT_EQ(polygons_of(render_svg(up, at_rest(up), ArmModel{}), "cell"), 4u);
   const Configuration down = make_body({make_cell("t0", "thruster", {0, 0, 0}, Rotation::from_z(Dir::nz))});
   EXPECT_EQ(polygons_of(render_svg(down, at_rest(down), ArmModel{}), "cell"), 3u);
+}
+
+// A type's functional mesh is drawn in front of its face, after the cell (it stands in
+// the nearer position), and only when asked for.
+TEST(Render, FunctionalMeshesStandInFrontOfTheirFaces) {
+  const Configuration up = make_body({make_cell("t0", "thruster", {0, 0, 0})});
+  ASSERT_TRUE(up.catalog().type(up.cell(0).type).mesh_geometry);
+  SvgOptions o;
+  const std::string svg = render_svg(up, at_rest(up), ArmModel{}, o);
+  expect_well_formed(svg);
+  EXPECT_GT(polygons_of(svg, "mesh"), 0u);
+  EXPECT_LT(svg.find("<g class=\"cell\""), svg.find("<g class=\"mesh\""));
+  o.meshes = false;
+  EXPECT_EQ(polygons_of(render_svg(up, at_rest(up), ArmModel{}, o), "mesh"), 0u);
+  // A controller has no mesh.
+  const Configuration plain = make_body({make_cell("c0", "controller", {0, 0, 0})});
+  EXPECT_EQ(polygons_of(render_svg(plain, at_rest(plain), ArmModel{}), "mesh"), 0u);
 }
 
 // One colour per type, distinct across the default catalog, "#rrggbb" for any name.
@@ -281,7 +299,8 @@ TEST_F(RenderCli, WritesPicturesOfAPlan) {
   const Outcome r = run("render " + kPlate4 + " -o " + svg + " --title 'plate4, before'");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(slurp(svg).find("plate4, before"), std::string::npos);
-  const Outcome v = run("render " + kPlate4 + " " + plan + " --view=-x+y-z --scale 10 --no-legend -o " + svg);
+  const Outcome v =
+      run("render " + kPlate4 + " " + plan + " --view=-x+y-z --scale 10 --no-legend --no-meshes -o " + svg);
   ASSERT_EQ(v.status, 0) << v.err;
   EXPECT_EQ(slurp(svg).find("class=\"legend\""), std::string::npos);
 }

@@ -103,6 +103,7 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& a) {
           "VIEW"))
       ->capture_default_str();
   cmd->add_flag("--no-legend", a.no_legend, "Leave out the key of cell types");
+  cmd->add_flag("--no-meshes", a.no_meshes, "Leave out the functional meshes (nozzles, dishes, panels)");
   return cmd;
 }
 
@@ -125,6 +126,7 @@ int render_command(const RenderArgs& a) {
   SvgOptions options;
   options.scale = a.scale;
   options.legend = !a.no_legend;
+  options.meshes = !a.no_meshes;
   options.view = *parse_view(a.view);  // checked when parsed
   std::string title;
   std::string svg;

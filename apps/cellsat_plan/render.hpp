@@ -1,5 +1,5 @@
 // cellsat_plan render: an isometric SVG snapshot of a plan's body at one step (or moment),
-// or of a problem's expected shape; written atomically. README "Seeing a plan".
+// or of a problem's expected shape; written atomically. docs/render.md.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -20,6 +20,7 @@ struct RenderArgs {
   double scale = 32.0;          // pixels per cell side
   std::string view = "+x+y+z";  // the corner the body is seen from
   bool no_legend = false;
+  bool no_meshes = false;
 };
 
 // Adds the `render` subcommand to `app`, filling `args` when it is parsed.

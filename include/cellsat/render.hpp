@@ -20,16 +20,19 @@ struct SvgOptions {
   bool legend = true;    // a key of the types in the body and their colours
   // Outline the cells the scene marks as carried (the payload of the step under way).
   bool highlight_carried = true;
+  // Draw the types' functional meshes (nozzle, dish, panels) in front of their faces.
+  bool meshes = true;
   // The corner the body is seen from: the signs of the view direction's x, y, z.
   std::array<int, 3> view{1, 1, 1};
 };
 
 // The body seen from the corner direction options.view, world +z up: cells at the
 // scene's poses (scene.cells indexes body's cells; body gives their types and ids), faces
-// shaded by their direction, a dark mark on each functional face, faces between two
-// cells that rest on the lattice left out. The arm's links are drawn when the scene has
-// a posture (scene.base). Back-to-front order is exact between lattice cells and
-// approximate (by the centre of each short piece) for the arm and for cells in motion.
+// shaded by their direction, a dark mark on each functional face and the type's mesh in
+// front of it (options.meshes), faces between two cells that rest on the lattice left
+// out. The arm's links are drawn when the scene has a posture (scene.base). Back-to-front
+// order is exact between lattice cells and approximate (by the centre of each short
+// piece) for the arm, the meshes' facets and cells in motion.
 std::string render_svg(const Configuration& body, const Scene& scene, const ArmModel& arm,
                        const SvgOptions& options = {});
 

@@ -111,6 +111,7 @@ std::string number(double v) {
 struct Polygon {
   std::vector<Eigen::Vector2d> points;
   std::string fill;
+  bool seamless = false;  // stroked in its own fill: a mesh's facets show no edges between them
 };
 
 // What is drawn as one unit, back to front: a cell, or a piece of a link. Its front faces
@@ -154,6 +155,41 @@ std::optional<Dir> lattice_dir(const Eigen::Vector3d& n) {
   for (Dir d : kDirs)
     if ((n - unit(d).cast()).cwiseAbs().maxCoeff() < 1e-6) return d;
   return std::nullopt;
+}
+
+// A type's functional mesh (it lies in the empty positions in front of its functional
+// faces): one piece per such position, ordered like a cell standing there, its facets
+// facing the viewer sorted back to front among themselves.
+void add_mesh(const Camera& camera, const Cell& cell, const CellType& type, const Eigen::Isometry3d& pose, Rgb colour,
+              std::vector<Piece>& pieces) {
+  const TriangleMesh& mesh = *type.mesh_geometry;
+  const Eigen::Vector3d view = camera.to_viewer;
+  std::array<std::vector<std::pair<double, Polygon>>, 6> facets;  // by the local face they stand on
+  for (const auto& tri : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices[tri[0]], b = mesh.vertices[tri[1]], c = mesh.vertices[tri[2]];
+    const Eigen::Vector3d normal = (pose.linear() * (b - a).cross(c - a)).normalized();
+    if (!(normal.dot(view) > kFaceFacing)) continue;  // counter-clockwise seen from outside
+    const Eigen::Vector3d centre = (a + b + c) / 3.0;
+    int axis = 0;
+    centre.cwiseAbs().maxCoeff(&axis);
+    const Dir local = make_dir(axis, centre[axis] < 0 ? -1 : 1);
+    Polygon p;
+    for (const Eigen::Vector3d& v : {a, b, c}) p.points.push_back(camera.project(pose * v));
+    p.fill = to_hex(scaled(colour, 0.8 * shade(normal)));
+    p.seamless = true;
+    facets[static_cast<std::size_t>(local)].emplace_back((pose * centre).dot(view), std::move(p));
+  }
+  for (Dir local : kDirs) {
+    auto& group = facets[static_cast<std::size_t>(local)];
+    if (group.empty()) continue;
+    std::stable_sort(group.begin(), group.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    Piece piece;
+    piece.depth = (pose * unit(local).cast()).dot(view);
+    piece.order = pieces.size();
+    piece.group = "class=\"mesh\" data-id=\"" + escape(cell.id) + "\" stroke-width=\"0.4\"";
+    for (auto& f : group) piece.polygons.push_back(std::move(f.second));
+    pieces.push_back(std::move(piece));
+  }
 }
 
 }  // namespace
@@ -261,6 +297,7 @@ std::string render_svg(const Configuration& body, const Scene& scene, const ArmM
                                          to_hex(scaled(colour, 0.35 * k))));
     }
     if (!piece.polygons.empty()) pieces.push_back(std::move(piece));
+    if (o.meshes && type.mesh_geometry) add_mesh(camera, cell, type, pose, colour, pieces);
   }
 
   // The arm: each link a box, cut into short pieces so that ordering by centre works.
@@ -345,7 +382,9 @@ std::string render_svg(const Configuration& body, const Scene& scene, const ArmM
         if (j) svg += ' ';
         svg += number(x0 + poly.points[j].x() * o.scale) + "," + number(y0 + poly.points[j].y() * o.scale);
       }
-      svg += "\" fill=\"" + poly.fill + "\"/>";
+      svg += "\" fill=\"" + poly.fill + "\"";
+      if (poly.seamless) svg += " stroke=\"" + poly.fill + "\"";
+      svg += "/>";
     }
     svg += "</g>\n";
   }
