@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include <assimp/Importer.hpp>
+#include <assimp/material.h>
 #include <assimp/scene.h>
 
 #include "cellsat/export.hpp"
@@ -64,6 +65,16 @@ Eigen::Vector3d position_at(const aiNodeAnim& ch, double ticks_per_second, doubl
       return (1 - u) * v(k[i - 1].mValue) + u * v(k[i].mValue);
     }
   return v(k[n - 1].mValue);
+}
+
+// A node's rotation at `seconds`: the last rotation key at or before it (enough where the
+// cell rests between two equal keys).
+Eigen::Matrix3d rotation_at(const aiNodeAnim& ch, double ticks_per_second, double seconds) {
+  const double t = seconds * ticks_per_second;
+  unsigned i = 0;
+  while (i + 1 < ch.mNumRotationKeys && ch.mRotationKeys[i + 1].mTime <= t) ++i;
+  const aiQuaternion& q = ch.mRotationKeys[i].mValue;
+  return Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
 }
 
 const aiNode* child(const aiScene& s, const std::string& name) {
@@ -131,8 +142,22 @@ void check_export(const Problem& p, const Plan& plan, const std::string& what) {
     const Eigen::Matrix3d r = Eigen::Quaterniond(rot.w, rot.x, rot.y, rot.z).toRotationMatrix();
     EXPECT_LT((r - c.orientation.matrix()).cwiseAbs().maxCoeff(), 1e-5) << what << ": cell " << c.id;
     EXPECT_EQ(channel(a, n->mName.C_Str()) != nullptr, moved.count(c.id) == 1) << what << ": cell " << c.id;
-    EXPECT_EQ(n->mNumMeshes, 1u) << what;
+    // Its type's mesh: the cube's 12 triangles and the functional mesh's.
+    ASSERT_EQ(n->mNumMeshes, 1u) << what;
+    const CellType& type = initial.catalog().type(c.type);
+    EXPECT_EQ(s->mMeshes[n->mMeshes[0]]->mNumFaces,
+              12 + (type.mesh_geometry ? type.mesh_geometry->triangles.size() : 0))
+        << what << ": " << type.name;
   }
+  // One material per type in the body, and the arm's (assimp's importer adds a default one).
+  std::set<std::string> expected_materials = {"material arm"}, materials;
+  for (const Cell& c : initial.cells()) expected_materials.insert("material " + initial.catalog().type(c.type).name);
+  for (unsigned i = 0; i < s->mNumMaterials; ++i) {
+    aiString name;
+    if (s->mMaterials[i]->Get(AI_MATKEY_NAME, name) == AI_SUCCESS && std::string(name.C_Str()).rfind("material ", 0) == 0)
+      materials.insert(name.C_Str());
+  }
+  EXPECT_EQ(materials, expected_materials) << what;
 
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {
     const Step& st = plan.steps[k];
@@ -143,12 +168,22 @@ void check_export(const Problem& p, const Plan& plan, const std::string& what) {
     EXPECT_LT((position_at(*link1, tps, replay->start_of(k)) - site_centre(replay->body_before(k), st.base)).norm(),
               1e-4)
         << at_step;
-    // At the step's end every carried cell stands where the plan lands it.
+    // Just before the step starts (outside the jump's window) the previous step still
+    // holds: link 1 at its base; the keys do not blend across the jump.
+    if (k > 0 && replay->start_of(k) - replay->start_of(k - 1) > 0.2)
+      EXPECT_LT((position_at(*link1, tps, replay->start_of(k) - 0.05) -
+                 site_centre(replay->body_before(k - 1), plan.steps[k - 1].base))
+                    .norm(),
+                1e-4)
+          << at_step << ": just before it";
+    // At the step's end every carried cell stands where and as the plan lands it.
     for (const MovedCell& m : st.moved) {
       const aiNodeAnim* ch = channel(a, io::cell_node_name(m.cell));
       ASSERT_TRUE(ch) << at_step << ": " << m.cell;
       EXPECT_LT((position_at(*ch, tps, replay->start_of(k + 1)) - m.at.cast()).norm(), 1e-4)
           << at_step << ": " << m.cell << " lands at " << to_string(m.at);
+      EXPECT_LT((rotation_at(*ch, tps, replay->start_of(k + 1)) - m.orientation.matrix()).cwiseAbs().maxCoeff(), 1e-4)
+          << at_step << ": " << m.cell << " lands as " << to_string(m.orientation);
     }
   }
   // The link rests where it is before the first step.
