@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -21,7 +22,9 @@
 #include "cellsat/planner.hpp"
 #include "cellsat/render.hpp"
 #include "cellsat/replay.hpp"
+#include "support/args.hpp"
 #include "support/plan_builder.hpp"
+#include "support/random_problems.hpp"
 
 namespace fs = std::filesystem;
 using namespace cellsat;
@@ -130,6 +133,35 @@ TEST(Render, EveryCornerViewShowsThreeSidesBackToFront) {
       last = depth;
     }
   }
+}
+
+// The face law on seeded random bodies (--cases, --seed): the cell polygons are exactly
+// one per cell face pointing +x, +y or +z onto an empty position, plus one mark for each
+// of those that is functional; from the opposite corner, the same with -x, -y, -z.
+TEST(Render, RandomBodiesShowExactlyTheirUncoveredFaces) {
+  const int cases = test_args::cases(20);
+  std::mt19937_64 rng(test_args::seed(0x5a9e11ull));
+  int checked = 0;
+  for (int c = 0; c < cases; ++c) {
+    const auto p = random_problems::random_problem(rng, 4 + static_cast<std::size_t>(c % 24), c % 3 == 0);
+    if (!p) continue;
+    const Configuration& body = p->initial;
+    for (int sign : {1, -1}) {
+      std::size_t expected = 0;
+      for (CellIndex i = 0; i < body.size(); ++i)
+        for (Dir local : kDirs) {
+          const Dir world = body.cell(i).orientation.apply(local);
+          if (sign_of(world) != sign || body.occupied(step(body.cell(i).at, world))) continue;
+          expected += body.type_of(i).has_interface(local) ? 1 : 2;
+        }
+      SvgOptions o;
+      o.view = {sign, sign, sign};
+      EXPECT_EQ(polygons_of(render_svg(body, at_rest(body), ArmModel{}, o), "cell"), expected)
+          << "case " << c << " view " << sign;
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, cases / 2);
 }
 
 // A functional face towards the viewer carries a mark (one more polygon); turned away
