@@ -168,6 +168,18 @@ void check_export(const Problem& p, const Plan& plan, const std::string& what) {
     EXPECT_LT((position_at(*link1, tps, replay->start_of(k)) - site_centre(replay->body_before(k), st.base)).norm(),
               1e-4)
         << at_step;
+    // Mid-step, every link is where the plan's joint rows put it (replayed).
+    const std::size_t mid = st.joints.t.size() / 2;
+    if (mid > 0 && mid + 1 < st.joints.t.size()) {
+      const double t = replay->start_of(k) + st.joints.t[mid];
+      const Scene sc = replay->at(t);
+      for (int j = 0; j < 4; ++j) {
+        const aiNodeAnim* ch = channel(a, io::arm_link_node_name(j + 1));
+        ASSERT_TRUE(ch) << at_step;
+        EXPECT_LT((position_at(*ch, tps, t) - (*sc.base * sc.arm.link_frames[j]).translation()).norm(), 1e-3)
+            << at_step << ": link " << j + 1 << " at row " << mid;
+      }
+    }
     // Just before the step starts (outside the jump's window) the previous step still
     // holds: link 1 at its base; the keys do not blend across the jump.
     if (k > 0 && replay->start_of(k) - replay->start_of(k - 1) > 0.2)
@@ -298,6 +310,31 @@ TEST(Export, FileIsGlbWithStepsInExtras) {
   EXPECT_EQ(s->mNumAnimations, 1u);
 }
 
+// A link k is a box link_width x link_width x L_k along its node's +z, from the origin.
+TEST(Export, LinkMeshesAreTheArmsBoxes) {
+  const Problem p = load("plate4");
+  const Plan plan = plan_of(p);
+  const ArmModel arm;
+  const io::GlbExport e = io::make_glb(p, plan, arm);
+  ASSERT_TRUE(e) << e.error.message;
+  Assimp::Importer importer;
+  const aiScene* s = importer.ReadFileFromMemory(e.bytes.data(), e.bytes.size(), 0, "glb");
+  ASSERT_TRUE(s) << importer.GetErrorString();
+  for (int k = 0; k < 4; ++k) {
+    const aiNode* n = child(*s, io::arm_link_node_name(k + 1));
+    ASSERT_TRUE(n && n->mNumMeshes == 1);
+    const aiMesh& m = *s->mMeshes[n->mMeshes[0]];
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    for (unsigned i = 0; i < m.mNumVertices; ++i) {
+      lo = lo.cwiseMin(v(m.mVertices[i]));
+      hi = hi.cwiseMax(v(m.mVertices[i]));
+    }
+    const double h = arm.link_width / 2, len = arm.link_lengths[static_cast<std::size_t>(k)];
+    EXPECT_LT((lo - Eigen::Vector3d(-h, -h, 0)).norm(), 1e-6) << "link " << k + 1;
+    EXPECT_LT((hi - Eigen::Vector3d(h, h, len)).norm(), 1e-6) << "link " << k + 1;
+  }
+}
+
 // A plan with no steps: the initial body, no arm, no animation.
 TEST(Export, PlanWithoutStepsIsTheInitialBody) {
   const Problem p = load("plate4");
@@ -383,6 +420,16 @@ TEST_F(ExportCli, ExportsAPlanAndReportsIt) {
   EXPECT_EQ(work_files(), (std::set<std::string>{"plate4.glb"}));
   Assimp::Importer importer;
   EXPECT_TRUE(importer.ReadFile(out.string(), 0)) << importer.GetErrorString();
+  // --arm takes the arm's parameters; a bad arm file is bad input.
+  const Outcome with_arm = run("export " + example("plate4") + " " + plan_file.string() + " -o " + out.string() +
+                               " --arm " + std::string(CELLSAT_SOURCE_DIR) + "/data/arm/default.yaml");
+  EXPECT_EQ(with_arm.status, 0) << with_arm.err;
+  std::ofstream(dir_ / "arm.yaml") << "format: cellsat-arm\nversion: 1\nlink_lengths: [1.0, 1.5]\n";
+  const Outcome bad_arm = run("export " + example("plate4") + " " + plan_file.string() + " -o " +
+                              (dir_ / "work" / "y.glb").string() + " --arm " + (dir_ / "arm.yaml").string());
+  EXPECT_EQ(bad_arm.status, 2) << bad_arm.err;
+  EXPECT_NE(bad_arm.err.find("arm.yaml:"), std::string::npos) << bad_arm.err;
+  EXPECT_EQ(work_files(), (std::set<std::string>{"plate4.glb"}));
 }
 
 TEST_F(ExportCli, PlanThatDoesNotReplayExitsOneAndWritesNothing) {
