@@ -123,6 +123,21 @@ function setPlan(plan, name) {
   ui.timeline.max = String(state.duration);
   renderStats();
   renderSteps();
+  renderTrack();
+}
+
+// The plan's steps as coloured segments of a strip under the slider.
+function renderTrack() {
+  const strip = document.getElementById('timeline-steps');
+  if (!state.duration) { strip.style.background = ''; return; }
+  const stops = [];
+  state.plan.steps.forEach((step, k) => {
+    const colour = step.op === 'crawl' ? '#5a6272' : step.op === 'carry' ? '#f0a35e' : '#e0609a';
+    const a = (100 * state.starts[k] / state.duration).toFixed(3);
+    const b = (100 * state.starts[k + 1] / state.duration).toFixed(3);
+    stops.push(`${colour} ${a}%`, `${colour} ${b}%`);
+  });
+  strip.style.background = `linear-gradient(to right, ${stops.join(', ')})`;
 }
 
 function fmt(value, digits = 3) {
