@@ -162,6 +162,51 @@ bool same_steps(const std::vector<Step>& a, const std::vector<Step>& b) {
 
 // ---- the oracle ------------------------------------------------------------------------------
 
+// The arm's initial posture is open; leavable_posture picks the first docking posture
+// from which an end can back out of its site, by brute force over every docking posture
+// and both ends. An arm folded onto two sites of a stacked pair cannot back out at all:
+// every posture's separate line leaves the joint limits (the planner calls that problem
+// invalid: the arm could not have docked there).
+TEST(Path, LeavablePostureIsTheFirstFromWhichAnEndBacksOut) {
+  const Configuration pair = make_body({make_cell("a", "power", {0, 0, 0}), make_cell("b", "power", {0, 0, 1})});
+  MotionOracle stuck_oracle(pair);
+  const std::array<Site, 2> folded{site("a", Dir::ny), site("b", Dir::pz)};
+  ASSERT_TRUE(stuck_oracle.docked_posture(folded[0], folded[1]));
+  bool stuck = false;
+  EXPECT_FALSE(stuck_oracle.leavable_posture(folded, &stuck));
+  EXPECT_TRUE(stuck);
+  const RelativeSite rel = relative_site({0, 0, 0}, Dir::ny, {0, 0, 1}, Dir::pz);
+  for (const DockChoice& c : dock_choices(stuck_oracle.arm(), rel, kAnyKey, Joints::Zero()))
+    EXPECT_EQ(separate_failure(stuck_oracle.arm(), rel, c.q), MotionFailure::separate_unreachable);
+
+  const Configuration body = make_body(block(3, 3));
+  MotionOracle o(body);
+  int pairs = 0, moved = 0;
+  for (const Site& a : {site("c00", Dir::pz), site("c11", Dir::nz), site("c02", Dir::nx), site("c01", Dir::ny)})
+    for (const Site& b : o.crawl_targets(a, a)) {
+      const Vec3i pa = body.cell(body.find(a.cell)).at, pb = body.cell(body.find(b.cell)).at;
+      const RelativeSite ab = relative_site(pa, a.face, pb, b.face), ba = relative_site(pb, b.face, pa, a.face);
+      std::optional<Joints> want;
+      for (const DockChoice& c : dock_choices(o.arm(), ab, kAnyKey, Joints::Zero())) {
+        const auto other = o.switch_base(a, b, c.q);
+        if (separate_failure(o.arm(), ab, c.q) == MotionFailure::none ||
+            (other && separate_failure(o.arm(), ba, *other) == MotionFailure::none)) {
+          want = c.q;
+          break;
+        }
+      }
+      const auto got = o.leavable_posture({a, b});
+      ASSERT_EQ(got.has_value(), want.has_value()) << to_string(a) << " / " << to_string(b);
+      if (!got) continue;
+      EXPECT_EQ(*got, *want);
+      ++pairs;
+      moved += *got != *o.docked_posture(a, b);
+    }
+  EXPECT_GT(pairs, 20);
+  std::cout << "[ path     ] " << pairs << " site pairs with a leavable posture, " << moved
+            << " of them not the nearest docking posture\n";
+}
+
 TEST(Path, SwitchBaseKeepsThePhysicalPosture) {
   const Configuration body = make_body(block(3, 3));
   MotionOracle o(body);

@@ -68,6 +68,28 @@ TEST(Planner, InvalidProblemIsAStatus) {
   EXPECT_EQ(to_string(r.status), "invalid problem");
 }
 
+// An arm folded onto two sites of a stacked pair cannot back either end out of its site in
+// any docking posture: no step can start. That is a defect of the problem (the arm could
+// not have docked there), reported before any planning, by both planners.
+TEST(Planner, AnArmThatCannotLeaveItsSitesIsAnInvalidProblem) {
+  std::vector<Cell> cells = {make_cell("a", "power", {0, 0, 0}), make_cell("b", "power", {0, 0, 1}),
+                             make_cell("c", "power", {1, 0, 0})};
+  std::vector<Cell> moved = cells;
+  moved[2].at = {-1, 0, 0};
+  Configuration initial = make_body(cells, std::array<Site, 2>{Site{"a", Dir::ny}, Site{"b", Dir::pz}});
+  const Problem p = plan_builder::make_problem(std::move(initial),
+                                               plan_builder::expected_from(make_body(moved), Placement{}),
+                                               PlacementMode::fixed);
+  for (const char* planner : {"direct", "paper"}) {
+    PlanOptions o;
+    o.planner = planner;
+    const PlanResult r = plan(p, o);
+    EXPECT_EQ(r.status, PlanStatus::invalid_problem) << planner << ": " << r.message;
+    EXPECT_NE(r.message.find("cannot leave its initial sites"), std::string::npos) << r.message;
+    EXPECT_EQ(r.evaluations, 0u);
+  }
+}
+
 // The stop callback is asked before any motion is evaluated: stopping at once costs no
 // evaluation and gives no plan.
 TEST(Planner, StopCallbackIsHonoured) {

@@ -220,6 +220,14 @@ MotionResult plan_motion(const ArmModel& arm, const MotionRequest& request, cons
 MotionResult plan_motion(const ArmModel& arm, const MotionRequest& request, const JointPlanOptions& options = {},
                          std::uint64_t seed = 0);
 
+// Whether the moving end, docked at `from` in posture `start` (frame B), can back straight
+// out along from's normal: MotionFailure::none when it can, else separate_unreachable (a
+// point of the line has no IK solution within the limits: no motion from this posture
+// leaves `from`, and none could have docked there) or separate_discontinuous, or
+// start_not_docked / invalid_request for a bad `start`. No payload, no collision check.
+MotionFailure separate_failure(const ArmModel& arm, const RelativeSite& from, const Joints& start,
+                               const JointPlanOptions& options = {});
+
 // The candidate a scorer picks: the largest score (NaN as −∞), ties to the shorter
 // transfer, then the lower index. Without a scorer: the shortest transfer (the direct
 // candidate, by the triangle inequality). nullopt when there is no candidate or the scorer

@@ -112,6 +112,13 @@ class MotionOracle {
   // The docking posture at `other` seen from `base`, nearest to `near`: the first of
   // dock_choices. nullopt when there is none.
   std::optional<Joints> docked_posture(const Site& base, const Site& other, const Joints& near = Joints::Zero()) const;
+  // The posture of an arm that starts docked at `sites`, which a problem leaves open: the
+  // first docking posture (in docked_posture's order, q in the frame of sites[0]) from
+  // which one end can back straight out of its site with the other as the base, so that a
+  // step can start. nullopt when there is none; then `*stuck` (if given) says whether in
+  // every posture both ends leave the joint limits on the way out: a true impossibility
+  // (the arm could not have docked there either), not a failure that may be numerical.
+  std::optional<Joints> leavable_posture(const std::array<Site, 2>& sites, bool* stuck = nullptr) const;
   // The same physical posture re-expressed from the other end: q is in frame B of `base`
   // with the moving end at `other`; the answer is in frame B of `other` with the moving
   // end at `base`, and its joint points (forward().points) are q's in reverse order.

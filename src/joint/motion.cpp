@@ -509,6 +509,21 @@ std::optional<std::size_t> pick_candidate(const std::vector<MotionCandidate>& ca
   }
 }
 
+MotionFailure separate_failure(const ArmModel& arm, const RelativeSite& from, const Joints& start,
+                               const JointPlanOptions& opt) {
+  try {
+    if (check_options(arm, opt) || !start.allFinite() || !arm.within_limits(start)) return MotionFailure::invalid_request;
+    const auto key = docked_key(from, forward_end(arm, start), 1e-6);
+    if (!key) return MotionFailure::start_not_docked;
+    const StraightOutcome sep = straight_phase(arm, dock_pose(from, *key), unit(from.face).cast(), start, {}, opt);
+    if (sep.error == LineError::unreachable) return MotionFailure::separate_unreachable;
+    if (sep.error == LineError::discontinuous) return MotionFailure::separate_discontinuous;
+    return MotionFailure::none;
+  } catch (...) {
+    return MotionFailure::internal;
+  }
+}
+
 MotionResult plan_motion(const ArmModel& arm, const MotionRequest& request, const JointPlanOptions& options,
                          std::mt19937_64& rng) {
   try {

@@ -136,6 +136,28 @@ std::optional<Joints> MotionOracle::docked_posture(const Site& base, const Site&
   return choices.front().q;
 }
 
+std::optional<Joints> MotionOracle::leavable_posture(const std::array<Site, 2>& sites, bool* stuck) const {
+  if (stuck) *stuck = false;
+  const CellIndex i = body_.find(sites[0].cell), j = body_.find(sites[1].cell);
+  if (i == kNoCell || j == kNoCell) return std::nullopt;
+  const Vec3i a = body_.cell(i).at, b = body_.cell(j).at;
+  const RelativeSite ab = relative_site(a, sites[0].face, b, sites[1].face);
+  const RelativeSite ba = relative_site(b, sites[1].face, a, sites[0].face);
+  const std::vector<DockChoice> choices = dock_choices(arm_, ab, kAnyKey, Joints::Zero());
+  bool all_outside = !choices.empty();
+  for (const DockChoice& c : choices) {
+    const MotionFailure first = separate_failure(arm_, ab, c.q, options_);
+    if (first == MotionFailure::none) return c.q;
+    const auto q_other = switch_base(sites[0], sites[1], c.q);
+    const MotionFailure second = q_other ? separate_failure(arm_, ba, *q_other, options_) : first;
+    if (second == MotionFailure::none) return c.q;
+    all_outside = all_outside && first == MotionFailure::separate_unreachable &&
+                  second == MotionFailure::separate_unreachable;
+  }
+  if (stuck) *stuck = all_outside;
+  return std::nullopt;
+}
+
 // The chain T = Rz(θ1) Tz(L1) Rx(θ2) Tz(L2) Rx(θ3) Tz(L3) Rx(θ4) Tz(L4) Rz(θ5) read backwards
 // and conjugated by the flip F = Rx(π) is Rz(θ5) Tz(L4) Rx(−θ4) Tz(L3) Rx(−θ3) Tz(L2) Rx(−θ2)
 // Tz(L1) Rz(θ1): the same chain when the link lengths are symmetric, from the frame E·F (at the

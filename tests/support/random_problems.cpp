@@ -110,7 +110,7 @@ bool dock_arm(std::mt19937_64& rng, Problem& p) {
   std::shuffle(free.begin(), free.end(), rng);
   for (const Site& a : free)
     for (const Site& b : o.crawl_targets(a, a))
-      if (o.docked_posture(a, b)) {
+      if (o.leavable_posture({a, b})) {  // an arm that can start moving
         p.initial.arm = std::array<Site, 2>{a, b};
         return true;
       }
