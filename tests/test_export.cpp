@@ -51,6 +51,16 @@ Plan plan_of(const Problem& p) {
   return *r.plan;
 }
 
+// plate4 and its plan, planned once for every test here (planning is deterministic).
+const Problem& plate4() {
+  static const Problem p = load("plate4");
+  return p;
+}
+const Plan& plate4_plan() {
+  static const Plan plan = plan_of(plate4());
+  return plan;
+}
+
 Eigen::Vector3d v(const aiVector3D& a) { return {a.x, a.y, a.z}; }
 
 // A node's position at `seconds` by its channel's position keys (linear, clamped).
@@ -182,12 +192,13 @@ void check_export(const Problem& p, const Plan& plan, const std::string& what) {
     }
     // Just before the step starts (outside the jump's window) the previous step still
     // holds: link 1 at its base; the keys do not blend across the jump.
-    if (k > 0 && replay->start_of(k) - replay->start_of(k - 1) > 0.2)
+    if (k > 0 && replay->start_of(k) - replay->start_of(k - 1) > 0.2) {
       EXPECT_LT((position_at(*link1, tps, replay->start_of(k) - 0.05) -
                  site_centre(replay->body_before(k - 1), plan.steps[k - 1].base))
                     .norm(),
                 1e-4)
           << at_step << ": just before it";
+    }
     // At the step's end every carried cell stands where and as the plan lands it.
     for (const MovedCell& m : st.moved) {
       const aiNodeAnim* ch = channel(a, io::cell_node_name(m.cell));
@@ -243,8 +254,8 @@ Shifted shifted_to_unit(const Problem& p, const Plan& plan) {
 }  // namespace
 
 TEST(Export, Plate4PlanReimportsWithItsNodesAndAnimation) {
-  const Problem p = load("plate4");
-  const Plan plan = plan_of(p);
+  const Problem& p = plate4();
+  const Plan plan = plate4_plan();
   ASSERT_TRUE(verify(p, plan));
   ASSERT_FALSE(plan.steps.empty());
   check_export(p, plan, "plate4");
@@ -253,14 +264,18 @@ TEST(Export, Plate4PlanReimportsWithItsNodesAndAnimation) {
 // assimp #5496: with animations, a node translation of exactly (1, 1, 1) is written as the
 // origin. The export mends it: a static cell at (1, 1, 1) rests there after re-import.
 TEST(Export, StaticCellAtOneOneOneStaysThere) {
-  const Problem p = load("plate4");
-  const Shifted sh = shifted_to_unit(p, plan_of(p));
+  const Problem& p = plate4();
+  const Shifted sh = shifted_to_unit(p, plate4_plan());
   ASSERT_EQ(sh.problem.initial.cell(sh.problem.initial.find(sh.static_cell)).at, (Vec3i{1, 1, 1}));
   check_export(sh.problem, sh.plan, "plate4 shifted, static cell " + sh.static_cell + " at (1, 1, 1)");
 }
 
 TEST(Export, RandomPlansReimportWithTheirNodesAndAnimation) {
+#ifdef CELLSAT_SANITIZED
+  const int cases = test_args::cases(8);  // each plan takes several times longer there
+#else
   const int cases = test_args::cases(16);
+#endif
   std::mt19937_64 rng(test_args::seed(0x5ce4eull));
   int checked = 0;
   for (int c = 0; c < cases; ++c) {
@@ -269,9 +284,8 @@ TEST(Export, RandomPlansReimportWithTheirNodesAndAnimation) {
       std::cerr << "case " << c << ": no problem with a docked arm\n";
       continue;
     }
-    PlanOptions o;
-    o.time_limit_s = 20;
-    const PlanResult res = plan(*p, o);
+    // No time limit: which cases plan must not depend on the machine's speed.
+    const PlanResult res = plan(*p);
     if (!res || !verify(*p, *res.plan) || res.plan->steps.empty()) {
       std::cerr << "case " << c << ": no verified plan with steps: " << res.message << "\n";
       continue;
@@ -285,8 +299,8 @@ TEST(Export, RandomPlansReimportWithTheirNodesAndAnimation) {
 // The file's own format: a glTF 2 binary whose JSON names one animation and carries the
 // plan's steps as extras (start and duration of each on the animation's time axis).
 TEST(Export, FileIsGlbWithStepsInExtras) {
-  const Problem p = load("plate4");
-  const Plan plan = plan_of(p);
+  const Problem& p = plate4();
+  const Plan plan = plate4_plan();
   const io::GlbExport e = io::make_glb(p, plan, ArmModel{});
   ASSERT_TRUE(e) << e.error.message;
   ASSERT_GT(e.bytes.size(), 20u);
@@ -312,8 +326,8 @@ TEST(Export, FileIsGlbWithStepsInExtras) {
 
 // A link k is a box link_width x link_width x L_k along its node's +z, from the origin.
 TEST(Export, LinkMeshesAreTheArmsBoxes) {
-  const Problem p = load("plate4");
-  const Plan plan = plan_of(p);
+  const Problem& p = plate4();
+  const Plan plan = plate4_plan();
   const ArmModel arm;
   const io::GlbExport e = io::make_glb(p, plan, arm);
   ASSERT_TRUE(e) << e.error.message;
@@ -337,8 +351,8 @@ TEST(Export, LinkMeshesAreTheArmsBoxes) {
 
 // A plan with no steps: the initial body, no arm, no animation.
 TEST(Export, PlanWithoutStepsIsTheInitialBody) {
-  const Problem p = load("plate4");
-  Plan plan = plan_of(p);
+  const Problem& p = plate4();
+  Plan plan = plate4_plan();
   plan.steps.clear();
   const io::GlbExport e = io::make_glb(p, plan, ArmModel{});
   ASSERT_TRUE(e) << e.error.message;
@@ -353,8 +367,8 @@ TEST(Export, PlanWithoutStepsIsTheInitialBody) {
 
 // A plan that cannot be followed is refused, and no file is left behind.
 TEST(Export, PlanThatDoesNotReplayWritesNothing) {
-  const Problem p = load("plate4");
-  Plan plan = plan_of(p);
+  const Problem& p = plate4();
+  Plan plan = plate4_plan();
   plan.steps[0].base.cell = "nobody";
   const fs::path file = fs::temp_directory_path() / ("cellsat_export_bad_" + std::to_string(::getpid()) + ".glb");
   const io::GlbExport e = io::export_glb(file.string(), p, plan, ArmModel{});
@@ -409,9 +423,9 @@ class ExportCli : public ::testing::Test {
 }  // namespace
 
 TEST_F(ExportCli, ExportsAPlanAndReportsIt) {
-  const Problem p = load("plate4");
+  const Problem& p = plate4();
   const fs::path plan_file = dir_ / "plate4.json";
-  ASSERT_FALSE(io::write_plan(plan_file.string(), plan_of(p)));
+  ASSERT_FALSE(io::write_plan(plan_file.string(), plate4_plan()));
   const fs::path out = dir_ / "work" / "plate4.glb";
   const Outcome r = run("export " + example("plate4") + " " + plan_file.string() + " -o " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;
@@ -433,8 +447,8 @@ TEST_F(ExportCli, ExportsAPlanAndReportsIt) {
 }
 
 TEST_F(ExportCli, PlanThatDoesNotReplayExitsOneAndWritesNothing) {
-  const Problem p = load("plate4");
-  Plan plan = plan_of(p);
+  const Problem& p = plate4();
+  Plan plan = plate4_plan();
   plan.steps[0].base.cell = "nobody";
   const fs::path plan_file = dir_ / "bad.json";
   ASSERT_FALSE(io::write_plan(plan_file.string(), plan));
@@ -446,9 +460,9 @@ TEST_F(ExportCli, PlanThatDoesNotReplayExitsOneAndWritesNothing) {
 }
 
 TEST_F(ExportCli, BadInputExitsTwoAndWritesNothing) {
-  const Problem p = load("plate4");
+  const Problem& p = plate4();
   const fs::path plan_file = dir_ / "plate4.json";
-  ASSERT_FALSE(io::write_plan(plan_file.string(), plan_of(p)));
+  ASSERT_FALSE(io::write_plan(plan_file.string(), plate4_plan()));
   const std::string out = (dir_ / "work" / "x.glb").string();
   // A plan file that is not a plan: FILE:LINE:COL.
   std::ofstream(dir_ / "broken.json") << "{\"format\": \"cellsat-plan\", \"version\": 1, \"steps\": 3}\n";
