@@ -19,23 +19,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/run.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+using test_run::Outcome;
+using test_run::quote;
+using test_run::slurp;
 
 using Table = std::vector<std::vector<std::string>>;
 
@@ -148,16 +140,7 @@ class Batch : public ::testing::Test {
 
   // Runs `cellsat_plan batch ARGS` (shell-quoted where needed) from the scratch directory.
   Outcome batch(const std::string& args) {
-    const std::string cmd = "cd " + quote(dir_) + " && " + CELLSAT_BIN_DIR + "/cellsat_plan batch " + args + " >" +
-                            quote(dir_ / ".out") + " 2>" + quote(dir_ / ".err") + " </dev/null";
-    const int raw = std::system(cmd.c_str());
-    Outcome r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(dir_ / ".out");
-    r.err = slurp(dir_ / ".err");
-    fs::remove(dir_ / ".out");
-    fs::remove(dir_ / ".err");
-    return r;
+    return test_run::run_tool("cellsat_plan", "batch " + args, dir_, dir_);
   }
 
   // Names in `d` (not below) that start with '.' and hold ".tmp-": leftovers of a write.

@@ -20,6 +20,7 @@
 
 #include "cellsat/io.hpp"
 #include "cellsat/problem.hpp"
+#include "support/run.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -29,19 +30,9 @@ namespace {
 const fs::path kSource = CELLSAT_SOURCE_DIR;
 const fs::path kBench = kSource / "data" / "bench";
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+using test_run::Outcome;
+using test_run::slurp;
+using test_run::quote;
 
 class Bench : public ::testing::Test {
  protected:
@@ -55,16 +46,7 @@ class Bench : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs `cellsat_bench ARGS` from the scratch directory.
-  Outcome bench(const std::string& args) {
-    const std::string cmd = "cd " + quote(dir_) + " && " + CELLSAT_BIN_DIR + "/cellsat_bench " + args + " >" +
-                            quote(dir_ / ".out") + " 2>" + quote(dir_ / ".err") + " </dev/null";
-    const int raw = std::system(cmd.c_str());
-    Outcome r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(dir_ / ".out");
-    r.err = slurp(dir_ / ".err");
-    return r;
-  }
+  Outcome bench(const std::string& args) { return test_run::run_tool("cellsat_bench", args, dir_, dir_); }
 
   json read_json(const std::string& name) { return json::parse(slurp(dir_ / name)); }
 

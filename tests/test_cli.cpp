@@ -13,35 +13,21 @@
 
 #include "cellsat/io.hpp"
 #include "support/plan_builder.hpp"
+#include "support/run.hpp"
 
 namespace fs = std::filesystem;
 using namespace cellsat;
 
 namespace {
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_run::Outcome;
+using test_run::slurp;
 
 // Runs cellsat_plan with `args` (already shell-quoted where needed).
 Outcome invoke(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("cellsat_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const std::string cmd = std::string(CELLSAT_BIN_DIR) + "/cellsat_plan " + args + " >" + (dir / "out").string() +
-                          " 2>" + (dir / "err").string() + " </dev/null";
-  const int raw = std::system(cmd.c_str());
-  Outcome r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = slurp(dir / "out");
-  r.err = slurp(dir / "err");
+  Outcome r = test_run::run_tool("cellsat_plan", args, dir);
   fs::remove_all(dir);
   return r;
 }

@@ -25,6 +25,7 @@
 #include "support/args.hpp"
 #include "support/plan_builder.hpp"
 #include "support/random_problems.hpp"
+#include "support/run.hpp"
 
 namespace fs = std::filesystem;
 using namespace cellsat;
@@ -269,17 +270,8 @@ TEST(Render, PlanStepsOutlineTheirPayload) {
 
 namespace {
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_run::Outcome;
+using test_run::slurp;
 
 class RenderCli : public ::testing::Test {
  protected:
@@ -289,16 +281,7 @@ class RenderCli : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
-  Outcome run(const std::string& args) {
-    const std::string cmd = std::string(CELLSAT_BIN_DIR) + "/cellsat_plan " + args + " >" + (dir_ / "out").string() +
-                            " 2>" + (dir_ / "err").string() + " </dev/null";
-    const int raw = std::system(cmd.c_str());
-    Outcome r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(dir_ / "out");
-    r.err = slurp(dir_ / "err");
-    return r;
-  }
+  Outcome run(const std::string& args) { return test_run::run_tool("cellsat_plan", args, dir_); }
   fs::path dir_;
 };
 
