@@ -272,7 +272,7 @@ TEST(Export, StaticCellAtOneOneOneStaysThere) {
 
 TEST(Export, RandomPlansReimportWithTheirNodesAndAnimation) {
 #ifdef CELLSAT_SANITIZED
-  const int cases = test_args::cases(8);  // each plan takes several times longer there
+  const int cases = test_args::cases(4);  // a plan takes many times longer there
 #else
   const int cases = test_args::cases(16);
 #endif
