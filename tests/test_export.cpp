@@ -7,7 +7,6 @@
 // and through the real executable (exit status, no partial file).
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -15,7 +14,6 @@
 #include <iostream>
 #include <random>
 #include <set>
-#include <sstream>
 
 #include <assimp/Importer.hpp>
 #include <assimp/material.h>
@@ -29,6 +27,7 @@
 #include "support/args.hpp"
 #include "support/plan_builder.hpp"
 #include "support/random_problems.hpp"
+#include "support/run.hpp"
 
 namespace fs = std::filesystem;
 using namespace cellsat;
@@ -381,17 +380,7 @@ TEST(Export, PlanThatDoesNotReplayWritesNothing) {
 
 namespace {
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_run::Outcome;
 
 class ExportCli : public ::testing::Test {
  protected:
@@ -401,16 +390,7 @@ class ExportCli : public ::testing::Test {
     fs::create_directories(dir_ / "work");
   }
   void TearDown() override { fs::remove_all(dir_); }
-  Outcome run(const std::string& args) {
-    const std::string cmd = std::string(CELLSAT_BIN_DIR) + "/cellsat_plan " + args + " >" + (dir_ / "out").string() +
-                            " 2>" + (dir_ / "err").string() + " </dev/null";
-    const int raw = std::system(cmd.c_str());
-    Outcome r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(dir_ / "out");
-    r.err = slurp(dir_ / "err");
-    return r;
-  }
+  Outcome run(const std::string& args) { return test_run::run_tool("cellsat_plan", args, dir_); }
   // The files in work/: the output and nothing else (no temporary left over).
   std::set<std::string> work_files() const {
     std::set<std::string> out;
@@ -423,7 +403,6 @@ class ExportCli : public ::testing::Test {
 }  // namespace
 
 TEST_F(ExportCli, ExportsAPlanAndReportsIt) {
-  const Problem& p = plate4();
   const fs::path plan_file = dir_ / "plate4.json";
   ASSERT_FALSE(io::write_plan(plan_file.string(), plate4_plan()));
   const fs::path out = dir_ / "work" / "plate4.glb";
@@ -447,7 +426,6 @@ TEST_F(ExportCli, ExportsAPlanAndReportsIt) {
 }
 
 TEST_F(ExportCli, PlanThatDoesNotReplayExitsOneAndWritesNothing) {
-  const Problem& p = plate4();
   Plan plan = plate4_plan();
   plan.steps[0].base.cell = "nobody";
   const fs::path plan_file = dir_ / "bad.json";
@@ -460,7 +438,6 @@ TEST_F(ExportCli, PlanThatDoesNotReplayExitsOneAndWritesNothing) {
 }
 
 TEST_F(ExportCli, BadInputExitsTwoAndWritesNothing) {
-  const Problem& p = plate4();
   const fs::path plan_file = dir_ / "plate4.json";
   ASSERT_FALSE(io::write_plan(plan_file.string(), plate4_plan()));
   const std::string out = (dir_ / "work" / "x.glb").string();
