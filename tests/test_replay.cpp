@@ -13,6 +13,7 @@
 #include "cellsat/replay.hpp"
 #include "cellsat/verify.hpp"
 #include "support/args.hpp"
+#include "support/plan_builder.hpp"
 #include "support/random_problems.hpp"
 
 using namespace cellsat;
@@ -23,12 +24,7 @@ double pose_gap(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return std::max((a.translation() - b.translation()).norm(), (a.linear() - b.linear()).cwiseAbs().maxCoeff());
 }
 
-Eigen::Isometry3d pose_of(const Cell& c) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = c.orientation.matrix();
-  t.translation() = c.at.cast();
-  return t;
-}
+using plan_builder::pose_of;  // the test helpers' own, independent of the library's
 
 // The scene's cells are exactly the body's, in the same order.
 void expect_scene_is_body(const Scene& s, const Configuration& body, const std::string& what) {

@@ -53,6 +53,9 @@ Eigen::Isometry3d forward_end(const ArmModel& arm, const Joints& q);
 // canonical in-face axis (DESIGN §4). `cell_at` is the centre of the site's cell.
 Eigen::Isometry3d site_frame(Vec3i cell_at, Dir face);
 
+// The world pose of a cell: centre at `at`, axes `orientation`.
+Eigen::Isometry3d cell_pose(Vec3i at, const Rotation& orientation);
+
 // Whether a world pose of the moving end E docks at the site: origin at the site
 // centre, z_E = -face, x_E along one of the site's four in-face axes (all within tol).
 bool docks_at(const Eigen::Isometry3d& world_end, Vec3i cell_at, Dir face, double tol = 1e-6);

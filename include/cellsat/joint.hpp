@@ -255,8 +255,6 @@ struct StepMotionRequest {
 MotionResult plan_step_motion(const ArmModel& arm, const StepMotionRequest& request,
                               const JointPlanOptions& options = {}, std::uint64_t seed = 0);
 
-// The world pose of a cell (centre at `at`, axes `orientation`).
-Eigen::Isometry3d cell_pose(Vec3i at, const Rotation& orientation);
 
 // The payload in E's frame from world poses, E at `end_world` (= B · forward_end(start)).
 Payload payload_in_end(const Eigen::Isometry3d& end_world, const std::vector<Eigen::Isometry3d>& cells_world);

@@ -42,6 +42,13 @@ ArmPose forward(const ArmModel& arm, const Joints& q) {
 
 Eigen::Isometry3d forward_end(const ArmModel& arm, const Joints& q) { return forward(arm, q).end; }
 
+Eigen::Isometry3d cell_pose(Vec3i at, const Rotation& orientation) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = orientation.matrix();
+  t.translation() = at.cast();
+  return t;
+}
+
 Eigen::Isometry3d site_frame(Vec3i cell_at, Dir face) {
   Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
   b.linear() = Rotation::from_z(face).matrix();

@@ -23,12 +23,7 @@ std::shared_ptr<FclMesh> make_bvh(const TriangleMesh& mesh) {
   return bvh;
 }
 
-fcl::Transform3d cell_transform(Vec3i at, const Rotation& orientation) {
-  fcl::Transform3d t = fcl::Transform3d::Identity();
-  t.linear() = orientation.matrix();
-  t.translation() = at.cast();
-  return t;
-}
+fcl::Transform3d cell_transform(Vec3i at, const Rotation& orientation) { return cell_pose(at, orientation); }
 
 std::shared_ptr<FclMesh> CollisionWorld::Impl::bvh_for(const std::shared_ptr<const TriangleMesh>& mesh) {
   if (!mesh) return nullptr;

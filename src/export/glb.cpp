@@ -265,10 +265,7 @@ Built build_scene(const PlanReplay& replay, const Configuration& initial, const 
         s = first;
         s.arm = forward(arm, rows.q.back());
         for (CellIndex i = 0; i < initial.size(); ++i)
-          if (s.carried[i]) {
-            s.cells[i].linear() = after.cell(i).orientation.matrix();
-            s.cells[i].translation() = after.cell(i).at.cast();
-          }
+          if (s.carried[i]) s.cells[i] = cell_pose(after.cell(i).at, after.cell(i).orientation);
         t = last_step ? next : std::max(start, next - gap);
       } else {
         s = replay.at(start + rows.t[r]);

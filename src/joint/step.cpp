@@ -7,13 +7,6 @@
 
 namespace cellsat {
 
-Eigen::Isometry3d cell_pose(Vec3i at, const Rotation& orientation) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = orientation.matrix();
-  t.translation() = at.cast();
-  return t;
-}
-
 Payload payload_in_end(const Eigen::Isometry3d& end_world, const std::vector<Eigen::Isometry3d>& cells_world) {
   Payload out;
   out.reserve(cells_world.size());

@@ -212,10 +212,7 @@ Scene resting_scene(const Configuration& body, const ArmModel& arm) {
   s.carried.assign(body.size(), false);
   std::unordered_set<Vec3i, Vec3iHash> occupied;
   for (const Cell& c : body.cells()) {
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    t.linear() = c.orientation.matrix();
-    t.translation() = c.at.cast();
-    s.cells.push_back(t);
+    s.cells.push_back(cell_pose(c.at, c.orientation));
     occupied.insert(c.at);
   }
   if (!body.arm) return s;

@@ -5,13 +5,6 @@
 namespace cellsat {
 namespace {
 
-Eigen::Isometry3d pose_of(const Cell& c) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = c.orientation.matrix();
-  t.translation() = c.at.cast();
-  return t;
-}
-
 bool fail(std::string* why, std::string text) {
   if (why) *why = std::move(text);
   return false;
@@ -84,7 +77,7 @@ Scene PlanReplay::before_step(std::size_t k) const {
   s.step = steps();
   const Configuration& body = bodies_.back();
   s.carried.assign(body.size(), false);
-  for (const Cell& c : body.cells()) s.cells.push_back(pose_of(c));
+  for (const Cell& c : body.cells()) s.cells.push_back(cell_pose(c.at, c.orientation));
   if (steps() == 0) {
     s.docked = plan_.arm;
     return s;
@@ -124,7 +117,7 @@ Scene PlanReplay::scene(std::size_t k, double t) const {
   s.arm = forward(arm_, q);
   s.docked = {st.base, st.from};
   s.carried.assign(before.size(), false);
-  for (const Cell& c : before.cells()) s.cells.push_back(pose_of(c));
+  for (const Cell& c : before.cells()) s.cells.push_back(cell_pose(c.at, c.orientation));
   // Carried cells keep their pose relative to the moving end from the first row on.
   const Eigen::Isometry3d motion = B * s.arm.end * (B * forward_end(arm_, tr.q.front())).inverse();
   for (CellIndex i : moved_[k]) {

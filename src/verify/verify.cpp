@@ -65,12 +65,7 @@ std::string quoted(const std::string& id) { return "'" + id + "'"; }
 
 std::string site_str(const Site& s) { return quoted(s.cell) + " " + std::string(to_string(s.face)); }
 
-Eigen::Isometry3d cell_pose(const Cell& c) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = c.orientation.matrix();
-  t.translation() = c.at.cast();
-  return t;
-}
+Eigen::Isometry3d cell_pose(const Cell& c) { return cellsat::cell_pose(c.at, c.orientation); }
 
 // A site's cell in a body, or kNoCell.
 CellIndex site_cell(const Configuration& body, const Site& s) { return body.find(s.cell); }
