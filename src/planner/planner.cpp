@@ -101,25 +101,23 @@ class Planner {
     at.docked.sites = *p_.initial.arm;
     {
       MotionOracle oracle(p_.initial, opt_.arm, opt_.joint, opt_.seed);
-      const auto q = oracle.docked_posture(at.docked.sites[0], at.docked.sites[1]);
-      if (!q)
-        return failed(PlanStatus::invalid_problem, "no joint angles within the limits dock the arm at its initial sites " +
-                                                       to_string(at.docked.sites[0]) + " and " + to_string(at.docked.sites[1]));
-      at.docked.q = *q;
       // The problem leaves the arm's initial posture open: the first docking posture from
       // which an end can back out of its site. If in none can either end, without leaving
       // the joint limits, the arm is stuck: no step can start, nor could it have docked
       // there (docking is the same straight line, reversed).
       bool stuck = false;
-      if (const auto leaves = oracle.leavable_posture(at.docked.sites, &stuck)) {
-        at.docked.q = *leaves;
-      } else if (stuck) {
+      const auto leaves = oracle.leavable_posture(at.docked.sites, &stuck);
+      const auto q = leaves ? leaves : oracle.docked_posture(at.docked.sites[0], at.docked.sites[1]);
+      if (!q)
+        return failed(PlanStatus::invalid_problem, "no joint angles within the limits dock the arm at its initial sites " +
+                                                       to_string(at.docked.sites[0]) + " and " + to_string(at.docked.sites[1]));
+      if (stuck)
         return failed(PlanStatus::invalid_problem,
                       "the arm cannot leave its initial sites " + to_string(at.docked.sites[0]) + " and " +
                           to_string(at.docked.sites[1]) +
                           ": in every posture that docks it there, backing either end straight out of its site "
                           "leaves the joint limits, so no step can start (nor could the arm have docked there)");
-      }
+      at.docked.q = *q;
     }
     const Progress initial = at;
 
