@@ -133,39 +133,10 @@ void print_counts(const std::string& name, const TaskPlan& plan, const char* not
 
 // ---- random problems --------------------------------------------------------------
 
-using random_problems::dress;
-using random_problems::random_shape;
-
-// A random problem of n cells, or nullopt when the dice made none.
-std::optional<Problem> random_problem(std::mt19937_64& rng, std::size_t n, PlacementMode mode) {
-  const Catalog& cat = Catalog::default_catalog();
-  std::vector<TypeIndex> types;
-  for (std::size_t i = 0; i < n; ++i)
-    types.push_back(static_cast<TypeIndex>(std::uniform_int_distribution<std::size_t>(0, cat.size() - 1)(rng)));
-  for (int attempt = 0; attempt < 20; ++attempt) {
-    std::vector<Cell> a, b;
-    if (!dress(rng, random_shape(rng, n), types, a)) continue;
-    if (!dress(rng, random_shape(rng, n), types, b)) continue;
-    Problem p;
-    p.placement = mode;
-    // Ids for the initial cells; some expected cells name the one they want.
-    std::map<TypeIndex, std::vector<std::string>> ids;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      a[i].id = "c" + std::to_string(i);
-      ids[a[i].type].push_back(a[i].id);
-    }
-    for (auto& [t, v] : ids) std::shuffle(v.begin(), v.end(), rng);
-    std::map<TypeIndex, std::size_t> used;
-    for (Cell& c : b) {
-      const std::string id = ids[c.type][used[c.type]++];
-      if (std::uniform_int_distribution<int>(0, 9)(rng) < 3) c.id = id;
-    }
-    p.initial = plan_builder::make_body(a);
-    p.expected = plan_builder::make_body(b);
-    if (p.initial.validate(false) || p.expected.validate(false) || validate(p)) continue;
-    return p;
-  }
-  return std::nullopt;
+// A random problem of n cells of any types (placement free), or nullopt when the dice
+// made none: tests/support/random_problems.
+std::optional<Problem> random_problem(std::mt19937_64& rng, std::size_t n) {
+  return random_problems::random_problem(rng, n, /*basic_only=*/false);
 }
 
 // Whether some frame has a corner with an interface on its outer face (brute force).
@@ -237,7 +208,7 @@ TEST(TaskPaper, RandomProblemsGiveValidSequencesOrTrueFailures) {
   std::map<std::string, int> reasons;
   for (int k = 0; k < cases; ++k) {
     const std::size_t n = std::uniform_int_distribution<std::size_t>(8, 64)(rng);
-    auto p = random_problem(rng, n, PlacementMode::free);
+    auto p = random_problem(rng, n);
     if (!p) continue;
     ++made;
     const TaskResult r = plan_tasks_paper(*p);
@@ -278,7 +249,7 @@ TEST(TaskPaper, FixedPlacementWhereFreePlannerPutIt) {
   std::mt19937_64 rng(test_args::seed(0xF1ED));
   int checked = 0;
   for (int k = 0; k < test_args::cases(30); ++k) {
-    auto p = random_problem(rng, std::uniform_int_distribution<std::size_t>(8, 40)(rng), PlacementMode::free);
+    auto p = random_problem(rng, std::uniform_int_distribution<std::size_t>(8, 40)(rng));
     if (!p) continue;
     const TaskResult free_r = plan_tasks_paper(*p);
     if (!free_r) continue;
