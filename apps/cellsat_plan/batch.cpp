@@ -31,6 +31,7 @@
 #include "cellsat/io.hpp"
 #include "cellsat/planner.hpp"
 #include "cellsat/verify.hpp"
+#include "exit_status.hpp"
 
 namespace cellsat_plan {
 
@@ -40,10 +41,7 @@ namespace fs = std::filesystem;
 using namespace cellsat;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kOk = 0;
-constexpr int kSomeFailed = 1;
-constexpr int kBadInput = 2;
-constexpr int kInternalError = 3;
+constexpr int kSomeFailed = kInvalid;
 
 // Row statuses of the batch's own, beside PlanStatus's words ("ok", "no route", ...).
 constexpr const char* kBadInputStatus = "bad input";

@@ -6,22 +6,9 @@
 
 #include "cellsat/export.hpp"
 #include "cellsat/io.hpp"
+#include "exit_status.hpp"
 
 namespace cellsat_plan {
-
-namespace {
-
-constexpr int kOk = 0;
-constexpr int kInvalid = 1;
-constexpr int kBadInput = 2;
-constexpr int kInternalError = 3;
-
-int bad_input(const cellsat::io::Diagnostic& d) {
-  std::cerr << d.to_string() << "\n";
-  return kBadInput;
-}
-
-}  // namespace
 
 CLI::App* add_export_command(CLI::App& app, ExportArgs& args) {
   CLI::App* cmd = app.add_subcommand(

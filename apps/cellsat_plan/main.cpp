@@ -15,6 +15,7 @@
 #include <string>
 
 #include "batch.hpp"
+#include "exit_status.hpp"
 #include "export.hpp"
 #include "render.hpp"
 #include "cellsat/io.hpp"
@@ -23,17 +24,8 @@
 
 namespace {
 
-constexpr int kOk = 0;
-constexpr int kInvalid = 1;
-constexpr int kBadInput = 2;
-constexpr int kInternalError = 3;  // a bug in cellsat: never expected
-
 using namespace cellsat;
-
-int bad_input(const io::Diagnostic& d) {
-  std::cerr << d.to_string() << "\n";
-  return kBadInput;
-}
+using namespace cellsat_plan;  // exit statuses, bad_input
 
 std::string cells_by_type(const Configuration& c) {
   std::map<std::string, int> count;

@@ -12,6 +12,7 @@
 #include "cellsat/io.hpp"
 #include "cellsat/render.hpp"
 #include "cellsat/replay.hpp"
+#include "exit_status.hpp"
 
 namespace cellsat_plan {
 
@@ -19,14 +20,6 @@ namespace {
 
 using namespace cellsat;
 
-constexpr int kOk = 0;
-constexpr int kInvalid = 1;
-constexpr int kBadInput = 2;
-
-int bad_input(const io::Diagnostic& d) {
-  std::cerr << d.to_string() << "\n";
-  return kBadInput;
-}
 
 int usage(const std::string& message) {
   std::cerr << "cellsat_plan render: " << message << "\n";
