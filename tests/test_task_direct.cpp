@@ -204,6 +204,31 @@ INSTANTIATE_TEST_SUITE_P(Examples, DirectExamples, ::testing::Values("plate4", "
 
 // ---- hand-made cases -----------------------------------------------------------------
 
+// Moves the path layer found no route for are avoided when the planner plans again: with
+// every move of a first plan avoided, the new plan is still valid and makes none of them
+// (another cell takes the target, or the cell comes from a park). This is what lets the
+// planner layer's re-plans differ from the plan that stalled.
+TEST(TaskDirect, AvoidedMovesAreNotMade) {
+  for (const char* name : {"plate4", "sat16", "sat28"}) {
+    const Problem p = load(name);
+    const TaskResult first = plan_tasks_direct(p);
+    ASSERT_TRUE(first) << name;
+    DirectPlannerOptions o;
+    o.paper_fallback = false;
+    for (const Task& t : first.plan->tasks)
+      for (const TaskMove& m : t.moves) o.avoid.push_back({m.cell, m.from, m.to});
+    const TaskResult again = plan_tasks_direct(p, o);
+    ASSERT_TRUE(again) << name << ": " << again.failure->message;
+    EXPECT_EQ(independent_check(p, *again.plan), "") << name;
+    for (const Task& t : again.plan->tasks)
+      for (const TaskMove& m : t.moves)
+        EXPECT_EQ(std::find(o.avoid.begin(), o.avoid.end(), AvoidedMove{m.cell, m.from, m.to}), o.avoid.end())
+            << name << ": '" << p.initial.cell(m.cell).id << "' from " << to_string(m.from) << " to "
+            << to_string(m.to) << " was to be avoided";
+  }
+}
+
+
 TEST(TaskDirect, NothingToDoGivesNoTasks) {
   const Problem src = load("sat16");
   Problem p = plan_builder::make_problem(src.initial, plan_builder::expected_from(src.initial, Placement{}, true));

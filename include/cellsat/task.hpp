@@ -125,10 +125,25 @@ TaskResult plan_tasks_paper(const Problem& problem, const PaperPlannerOptions& o
 // is valid, a cell is parked at a free position next to the body (the park that unblocks the
 // most direct moves) and moved on later. If that stalls, the next placements are tried,
 // then (paper_fallback) the paper's planner; failures are reported as data.
+// A move of one cell the planner must not choose (the path layer found no arm route for
+// it): `cell` (an index into problem.initial) from `from` to `to`. The same cell to the same
+// position from elsewhere (after a park, say) is another move and stays allowed.
+struct AvoidedMove {
+  CellIndex cell = kNoCell;
+  Vec3i from;
+  Vec3i to;
+  friend bool operator==(const AvoidedMove& a, const AvoidedMove& b) {
+    return a.cell == b.cell && a.from == b.from && a.to == b.to;
+  }
+};
+
 struct DirectPlannerOptions {
   std::size_t placements_tried = 4;  // free placement: how many of the best placements to try
   std::size_t max_steps = 0;         // tasks per placement before giving up; 0: 4 n + 16
   bool paper_fallback = true;        // when every placement stalls, plan with plan_tasks_paper
+  // Moves never chosen: the assignment prefers other targets for these cells, and a cell
+  // whose only target is avoided from where it stands is swapped or parked first.
+  std::vector<AvoidedMove> avoid;
 };
 TaskResult plan_tasks_direct(const Problem& problem, const DirectPlannerOptions& options = {});
 

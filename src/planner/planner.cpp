@@ -152,7 +152,13 @@ class Planner {
     std::size_t replans = 0;
     while (going_on() && replans < kReplans) {
       const std::size_t before = r.tasks_done;
-      TaskResult again = plan_tasks_direct(here());
+      // The new plan avoids the moves whose searches failed (from where their cells stand),
+      // so it differs from the last one: another cell takes the target, or the cell is
+      // parked first and comes from elsewhere. The paper's fallback runs below, not here.
+      DirectPlannerOptions direct;
+      direct.paper_fallback = false;
+      direct.avoid = unroutable_;
+      TaskResult again = plan_tasks_direct(here(), direct);
       if (!again) break;
       ++replans;
       r.tasks_total = r.tasks_done + again.plan->tasks.size();
@@ -217,6 +223,7 @@ class Planner {
   bool stopped_ = false, timed_out_ = false;
   std::size_t last_route_evaluations_ = 0;  // of the last task route_task tried
   std::shared_ptr<const ReachTable> reach_;
+  std::vector<AvoidedMove> unroutable_;  // one-cell moves whose route search failed
 
   // Where planning stands: the body and the docked arm after the steps so far.
   struct Progress {
@@ -268,7 +275,15 @@ class Planner {
         // together, the target is taken) is waiting for other tasks; only searches that
         // failed count against the task's deferrals.
         if (f->status != PlanStatus::no_route || !defer || stopped_ || timed_out_) return f;
-        if (last_route_evaluations_ > 0 && ++deferred[j] > kDeferrals) return f;
+        if (last_route_evaluations_ > 0) {
+          if (!task.group()) {
+            const TaskMove& m = task.moves[0];
+            const AvoidedMove failed_move{m.cell, at.state.at[m.cell], m.to};
+            if (std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
+              unroutable_.push_back(failed_move);
+          }
+          if (++deferred[j] > kDeferrals) return f;
+        }
         if (!put_off) put_off = f;
         for (const TaskMove& m : task.moves) waiting[m.cell] = true;
         later.push_back(j);

@@ -132,7 +132,8 @@ std::vector<Placement> candidate_placements(const Problem& p, std::size_t limit)
 // One run of the direct planner under one placement.
 class Direct {
  public:
-  Direct(const Problem& p, const Placement& pl) : p_(p), pl_(pl), state_(initial_state(p)) {
+  Direct(const Problem& p, const Placement& pl, const std::vector<AvoidedMove>& avoid)
+      : p_(p), pl_(pl), state_(initial_state(p)), avoid_(avoid) {
     const std::size_t n = p.initial.size();
     for (CellIndex e = 0; e < p.expected.size(); ++e) {
       const Cell& ec = p.expected.cell(e);
@@ -174,8 +175,11 @@ class Direct {
           const CellIndex c = cells[i], e = targets[j];
           // Squared carry length; a cell already at the position (only its orientation is
           // wrong) costs the least, so it turns in place.
+          // An avoided move costs more than any carry, so another cell of the type takes
+          // the target where one can.
           cost[i][j] = 4 * sq(tpos_[e] - state_.at[c]) +
-                       (p.initial.catalog().equivalent(type, state_.orientation[c], trot_[e]) ? 0 : 1);
+                       (p.initial.catalog().equivalent(type, state_.orientation[c], trot_[e]) ? 0 : 1) +
+                       (avoided(c, tpos_[e]) ? kAvoidCost : 0);
         }
       const auto match = hungarian(cost);  // validate(p) makes the pools the same size
       for (std::size_t i = 0; i < cells.size(); ++i) goal_[cells[i]] = targets[match[i]];
@@ -235,6 +239,12 @@ class Direct {
            p_.initial.catalog().equivalent(p_.initial.cell(c).type, state_.orientation[c], trot_[e]);
   }
   bool is_target(Vec3i q) const { return target_at_.count(q) != 0; }
+  static constexpr Cost kAvoidCost = Cost{1} << 40;
+  // Whether moving c from where it stands to q is one of the avoided moves.
+  bool avoided(CellIndex c, Vec3i q) const {
+    const AvoidedMove m{c, state_.at[c], q};
+    return std::find(avoid_.begin(), avoid_.end(), m) != avoid_.end();
+  }
   CellIndex occupant(Vec3i q) const {
     auto it = occ_.find(q);
     return it == occ_.end() ? kNoCell : it->second;
@@ -316,7 +326,7 @@ class Direct {
     for (CellIndex c = 0; c < goal_.size(); ++c) {
       if (done(c)) continue;
       const CellIndex e = goal_[c];
-      if (!valid(c, tpos_[e], trot_[e], cut_)) continue;
+      if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e])) continue;
       const auto s = std::make_tuple(!grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
       if (!best || s < *best) {
         best = s;
@@ -342,7 +352,7 @@ class Direct {
         if (d == c || done(d) || pinned_to_[d] != kNoCell) continue;
         if (p_.initial.cell(d).type != p_.initial.cell(c).type) continue;
         const CellIndex e = goal_[d];
-        if (!valid(c, tpos_[e], trot_[e], cut_)) continue;
+        if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e])) continue;
         const auto s = std::make_tuple(c_done, !grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
         if (!best || s < *best) {
           best = s;
@@ -408,6 +418,7 @@ class Direct {
       std::size_t tried = 0;
       for (const auto& [cost, q] : near) {
         if (tried >= 4) break;
+        if (avoided(c, q)) continue;
         std::optional<Rotation> o;
         if (valid(c, q, state_.orientation[c], cut_)) {
           o = state_.orientation[c];
@@ -466,7 +477,7 @@ class Direct {
     for (CellIndex d = 0; d < goal_.size(); ++d) {
       if (done(d)) continue;
       if (cut[d]) ++stuck;
-      if (d != c && valid(d, tpos_[goal_[d]], trot_[goal_[d]], cut)) ++count;
+      if (d != c && valid(d, tpos_[goal_[d]], trot_[goal_[d]], cut) && !avoided(d, tpos_[goal_[d]])) ++count;
     }
     occ_.erase(q);
     occ_[s.at[c]] = c;
@@ -488,6 +499,7 @@ class Direct {
   std::vector<Task> tasks_;
   std::string diagnosis_;
   std::unordered_set<std::uint64_t> visited_;  // bodies passed through (hashes)
+  const std::vector<AvoidedMove>& avoid_;
 };
 
 }  // namespace
@@ -504,7 +516,7 @@ TaskResult plan_tasks_direct(const Problem& p, const DirectPlannerOptions& optio
   const std::size_t lower = lower_bound_carries(p).carries;
   std::string first_diagnosis;
   for (const Placement& pl : candidate_placements(p, std::max<std::size_t>(options.placements_tried, 1))) {
-    Direct d(p, pl);
+    Direct d(p, pl, options.avoid);
     if (!d.run(budget)) {
       if (first_diagnosis.empty()) first_diagnosis = d.diagnosis();
       continue;
