@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -271,6 +272,50 @@ TEST(Planner, DirectPlansWhereverThePaperPlans) {
   EXPECT_GT(made, 0);
   std::cout << "[ planner  ] random problems: " << made << " made, the paper plans " << paper_ok << ", direct "
             << direct_ok << " (with fewer motions than the paper's in " << direct_fewer << ")\n";
+}
+
+// Robustness on generated problems of 8-16 cells (issue 5's campaign, its fast subset):
+// the direct planner, end to end with a time limit, returns either a plan the verifier
+// accepts or a failure with its status and a reason; never a plan that does not verify,
+// never an internal error. The counts are printed so the campaign can be run larger
+// (`--cases N`, 2 by default; 0 under the sanitizers, whose runs take minutes a case).
+TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
+#ifdef CELLSAT_SANITIZED
+  const int cases = test_args::cases(0);
+#else
+  const int cases = test_args::cases(2);
+#endif
+  std::mt19937_64 rng(test_args::seed(0x5eedca5eull));
+  int made = 0, planned = 0, motions = 0;
+  std::map<std::string, int> failures;
+  for (int c = 0; c < cases; ++c) {
+    const std::size_t n = 8 + static_cast<std::size_t>(c % 9);
+    auto p = random_problems::random_problem(rng, n, c % 2 == 0);
+    if (!p || !random_problems::dock_arm(rng, *p)) continue;
+    ++made;
+    PlanOptions po;
+    po.planner = "direct";
+    po.seed = static_cast<std::uint64_t>(c) + 1;
+    po.time_limit_s = 60.0;
+    const PlanResult r = plan(*p, po);
+    if (r) {
+      ++planned;
+      motions += static_cast<int>(r.plan->stats.motions);
+      const VerifyReport v = verify(*p, *r.plan);
+      EXPECT_TRUE(v) << "case " << c << ": " << to_string(v.violation->invariant) << " at step "
+                     << v.violation->step << ": " << v.violation->message;
+      continue;
+    }
+    EXPECT_NE(r.status, PlanStatus::internal) << "case " << c << ": " << r.message;
+    EXPECT_FALSE(r.message.empty()) << "case " << c;
+    ++failures[std::string(to_string(r.status))];
+    std::cout << "[ planner  ] case " << c << " (" << n << " cells): " << to_string(r.status) << ": "
+              << r.message.substr(0, 240) << "\n";
+  }
+  std::cout << "[ planner  ] generated problems of 8-16 cells: " << made << " made, " << planned
+            << " planned and verified (" << motions << " motions in all)";
+  for (const auto& [status, count] : failures) std::cout << ", " << count << " " << status;
+  std::cout << "\n";
 }
 
 // End to end on the 16-cell example: task, path and joint planning with collision checks,

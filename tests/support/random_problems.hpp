@@ -21,8 +21,10 @@ bool dress(std::mt19937_64& rng, const std::vector<cellsat::Vec3i>& shape, std::
 // specialized types unless basic_only), some expected cells naming their id; or nullopt.
 // No arm sites (the task planners need none).
 std::optional<cellsat::Problem> random_problem(std::mt19937_64& rng, std::size_t n, bool basic_only);
-// Docks the arm on two free sites of the initial body that reach each other (the first
-// such pair in a seeded random order); false when there is none.
+// Docks the arm on two free sites of the initial body that reach each other, in a posture
+// from which an end can back out of its site and then crawl, collision-free, to another
+// site (the first such pair in a seeded random order): an arm that reached its sites by
+// moving can move again. False when there is none.
 bool dock_arm(std::mt19937_64& rng, cellsat::Problem& p);
 
 }  // namespace random_problems
