@@ -8,11 +8,13 @@
 #include <chrono>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "cellsat/io.hpp"
+#include "cellsat/path.hpp"
 #include "cellsat/planner.hpp"
 #include "cellsat/verify.hpp"
 #include "support/args.hpp"
@@ -89,6 +91,45 @@ TEST(Planner, AnArmThatCannotLeaveItsSitesIsAnInvalidProblem) {
     EXPECT_NE(r.message.find("cannot leave its initial sites"), std::string::npos) << r.message;
     EXPECT_EQ(r.evaluations, 0u);
   }
+}
+
+// An arm that can back out of its sites but whose every first crawl collides (boxed in)
+// cannot start any task; the failure says so instead of only naming the first task. The
+// boxed-in arms come from seeded random bodies (the first docking the generator would
+// have made before it required a first move), and each is checked to be boxed in first.
+TEST(Planner, ABoxedInArmIsNamed) {
+  std::mt19937_64 rng(test_args::seed(0x5eedca5eull));
+  int named = 0;
+  for (int c = 0; c < 40 && named < 1; ++c) {
+    auto p = random_problems::random_problem(rng, 8 + static_cast<std::size_t>(c % 9), c % 2 == 0);
+    if (!p) continue;
+    MotionOracle o(p->initial);
+    std::optional<std::array<Site, 2>> boxed;
+    for (const Cell& a_cell : p->initial.cells())
+      for (Dir d : kDirs) {
+        const Site a{a_cell.id, d};
+        if (boxed || !o.free_site(a)) continue;
+        for (const Site& b : o.crawl_targets(a, a)) {
+          const auto q = o.leavable_posture({a, b});
+          if (q && !o.can_crawl(DockedState{{a, b}, *q})) {
+            boxed = std::array<Site, 2>{a, b};
+            break;
+          }
+        }
+      }
+    if (!boxed) continue;
+    p->initial.arm = *boxed;
+    PlanOptions po;
+    po.planner = "direct";
+    po.time_limit_s = 60.0;
+    const PlanResult r = plan(*p, po);
+    ASSERT_FALSE(r) << "case " << c << ": a boxed-in arm planned";
+    EXPECT_EQ(r.status, PlanStatus::no_route) << r.message;
+    EXPECT_NE(r.message.find("the arm is boxed in at its initial sites"), std::string::npos) << r.message;
+    std::cout << "[ planner  ] case " << c << ": " << r.message.substr(0, 200) << "\n";
+    ++named;
+  }
+  EXPECT_EQ(named, 1) << "no boxed-in arm among the random bodies";
 }
 
 // The stop callback is asked before any motion is evaluated: stopping at once costs no

@@ -119,6 +119,11 @@ class MotionOracle {
   // every posture both ends leave the joint limits on the way out: a true impossibility
   // (the arm could not have docked there either), not a failure that may be numerical.
   std::optional<Joints> leavable_posture(const std::array<Site, 2>& sites, bool* stuck = nullptr) const;
+  // Whether the arm docked as `s` (q in the frame of s.sites[0]) can make a first move: a
+  // collision-free crawl of either end to another free site, trying up to `targets` crawl
+  // targets per end in the reach table's order. An arm that came to its sites by moving has
+  // one; an arm without one is boxed in (within what was tried), and no task can start.
+  bool can_crawl(const DockedState& s, std::size_t targets = 8);
   // The same physical posture re-expressed from the other end: q is in frame B of `base`
   // with the moving end at `other`; the answer is in frame B of `other` with the moving
   // end at `base`, and its joint points (forward().points) are q's in reverse order.

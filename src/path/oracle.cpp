@@ -158,6 +158,20 @@ std::optional<Joints> MotionOracle::leavable_posture(const std::array<Site, 2>& 
   return std::nullopt;
 }
 
+bool MotionOracle::can_crawl(const DockedState& s, std::size_t targets) {
+  const auto moves = [&](const Site& base, const Site& end, const Joints& q) {
+    std::size_t tried = 0;
+    for (const Site& to : crawl_targets(base, end)) {
+      if (++tried > targets) break;
+      if (crawl(base, end, to, q)) return true;
+    }
+    return false;
+  };
+  if (moves(s.sites[0], s.sites[1], s.q)) return true;
+  const auto back = switch_base(s.sites[0], s.sites[1], s.q);
+  return back && moves(s.sites[1], s.sites[0], *back);
+}
+
 // The chain T = Rz(θ1) Tz(L1) Rx(θ2) Tz(L2) Rx(θ3) Tz(L3) Rx(θ4) Tz(L4) Rz(θ5) read backwards
 // and conjugated by the flip F = Rx(π) is Rz(θ5) Tz(L4) Rx(−θ4) Tz(L3) Rx(−θ3) Tz(L2) Rx(−θ2)
 // Tz(L1) Rz(θ1): the same chain when the link lengths are symmetric, from the frame E·F (at the

@@ -190,6 +190,17 @@ class Planner {
         r.fallback = "the direct plan's " + first_failure + "; the paper's planner went on from there";
       }
     }
+    if (failure && failure->status == PlanStatus::no_route && r.tasks_done == 0 && !stopped_ && !timed_out_) {
+      // Nothing was routed: say so when the arm cannot make even a first move.
+      JointPlanOptions search_joint = opt_.joint;
+      search_joint.pick = CandidatePick::first_free;
+      MotionOracle oracle(p_.initial, opt_.arm, search_joint, opt_.seed, reach_);
+      if (!oracle.can_crawl(initial.docked, kFirstMovesTried))
+        failure->message = "the arm is boxed in at its initial sites " + to_string(initial.docked.sites[0]) +
+                           " and " + to_string(initial.docked.sites[1]) + ": no crawl of either end to another site (" +
+                           std::to_string(kFirstMovesTried) +
+                           " tried per end) is free of collisions, so no task can start; " + failure->message;
+    }
     if (failure) return *failure;
     const bool stopped = stopped_, timed_out = timed_out_;
     if (stopped || timed_out) {
@@ -243,6 +254,7 @@ class Planner {
   // valid after landing, target empty), so an order the task planner did not check is safe.
   static constexpr int kDeferrals = 2;
   static constexpr std::size_t kReplans = 8;  // direct task plans from where the last one stalled
+  static constexpr std::size_t kFirstMovesTried = 8;  // crawl targets per end before "boxed in"
   std::optional<PlanResult> route_tasks(const TaskPlan& tp, Progress& at, Plan& out, PlanResult& r,
                                         bool defer = false) {
     // Searches only ask whether an edge has a motion (first_free: no clearance measured);

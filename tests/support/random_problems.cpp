@@ -101,9 +101,6 @@ std::optional<Problem> random_problem(std::mt19937_64& rng, std::size_t n, bool 
   return std::nullopt;
 }
 
-// Crawl targets tried per end when checking that a docked arm can make a first move.
-constexpr std::size_t kFirstMovesTried = 8;
-
 bool dock_arm(std::mt19937_64& rng, Problem& p) {
   MotionOracle o(p.initial);
   std::vector<Site> free;
@@ -111,22 +108,10 @@ bool dock_arm(std::mt19937_64& rng, Problem& p) {
     for (Dir d : kDirs)
       if (o.free_site(Site{c.id, d})) free.push_back(Site{c.id, d});
   std::shuffle(free.begin(), free.end(), rng);
-  // Whether the arm docked at (base, end) in posture q (base's frame) has a collision-free
-  // crawl of `end` to another site: an arm that got there by moving has one.
-  const auto moves = [&](const Site& base, const Site& end, const Joints& q) {
-    std::size_t tried = 0;
-    for (const Site& to : o.crawl_targets(base, end)) {
-      if (++tried > kFirstMovesTried) break;
-      if (o.crawl(base, end, to, q)) return true;
-    }
-    return false;
-  };
   for (const Site& a : free)
     for (const Site& b : o.crawl_targets(a, a)) {
       const auto q = o.leavable_posture({a, b});  // an arm that can start moving
-      if (!q) continue;
-      const auto back = o.switch_base(a, b, *q);
-      if (!moves(a, b, *q) && !(back && moves(b, a, *back))) continue;  // boxed in
+      if (!q || !o.can_crawl(DockedState{{a, b}, *q})) continue;  // and is not boxed in
       p.initial.arm = std::array<Site, 2>{a, b};
       return true;
     }
