@@ -8,7 +8,6 @@
 #include <chrono>
 #include <iostream>
 #include <map>
-#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -103,20 +102,8 @@ TEST(Planner, ABoxedInArmIsNamed) {
   for (int c = 0; c < 40 && named < 1; ++c) {
     auto p = random_problems::random_problem(rng, 8 + static_cast<std::size_t>(c % 9), c % 2 == 0);
     if (!p) continue;
-    MotionOracle o(p->initial);
-    std::optional<std::array<Site, 2>> boxed;
-    for (const Cell& a_cell : p->initial.cells())
-      for (Dir d : kDirs) {
-        const Site a{a_cell.id, d};
-        if (boxed || !o.free_site(a)) continue;
-        for (const Site& b : o.crawl_targets(a, a)) {
-          const auto q = o.leavable_posture({a, b});
-          if (q && !o.can_crawl(DockedState{{a, b}, *q})) {
-            boxed = std::array<Site, 2>{a, b};
-            break;
-          }
-        }
-      }
+    const auto boxed = random_problems::find_docking(
+        *p, nullptr, [](MotionOracle& o, const DockedState& s) { return !o.can_crawl(s); });
     if (!boxed) continue;
     p->initial.arm = *boxed;
     PlanOptions po;

@@ -74,6 +74,9 @@ struct OracleStats {
   std::size_t reach_rejections = 0;   // queries the reach table (or a cheap check) answered
 };
 
+// Crawl targets per end MotionOracle::can_crawl tries before it calls an arm boxed in.
+inline constexpr std::size_t kFirstCrawlsTried = 8;
+
 // Whether steps of the arm are possible in the context of one body state. Not thread-safe
 // (it caches and edits its collision world while it evaluates a carry).
 class MotionOracle {
@@ -123,7 +126,7 @@ class MotionOracle {
   // collision-free crawl of either end to another free site, trying up to `targets` crawl
   // targets per end in the reach table's order. An arm that came to its sites by moving has
   // one; an arm without one is boxed in (within what was tried), and no task can start.
-  bool can_crawl(const DockedState& s, std::size_t targets = 8);
+  bool can_crawl(const DockedState& s, std::size_t targets = kFirstCrawlsTried);
   // The same physical posture re-expressed from the other end: q is in frame B of `base`
   // with the moving end at `other`; the answer is in frame B of `other` with the moving
   // end at `base`, and its joint points (forward().points) are q's in reverse order.

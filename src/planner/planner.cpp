@@ -192,13 +192,11 @@ class Planner {
     }
     if (failure && failure->status == PlanStatus::no_route && r.tasks_done == 0 && !stopped_ && !timed_out_) {
       // Nothing was routed: say so when the arm cannot make even a first move.
-      JointPlanOptions search_joint = opt_.joint;
-      search_joint.pick = CandidatePick::first_free;
-      MotionOracle oracle(p_.initial, opt_.arm, search_joint, opt_.seed, reach_);
-      if (!oracle.can_crawl(initial.docked, kFirstMovesTried))
+      MotionOracle oracle(p_.initial, opt_.arm, search_options(), opt_.seed, reach_);
+      if (!oracle.can_crawl(initial.docked))
         failure->message = "the arm is boxed in at its initial sites " + to_string(initial.docked.sites[0]) +
                            " and " + to_string(initial.docked.sites[1]) + ": no crawl of either end to another site (" +
-                           std::to_string(kFirstMovesTried) +
+                           std::to_string(kFirstCrawlsTried) +
                            " tried per end) is free of collisions, so no task can start; " + failure->message;
     }
     if (failure) return *failure;
@@ -254,13 +252,16 @@ class Planner {
   // valid after landing, target empty), so an order the task planner did not check is safe.
   static constexpr int kDeferrals = 2;
   static constexpr std::size_t kReplans = 8;  // direct task plans from where the last one stalled
-  static constexpr std::size_t kFirstMovesTried = 8;  // crawl targets per end before "boxed in"
+  // Searches only ask whether an edge has a motion (first_free: no clearance measured);
+  // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
+  JointPlanOptions search_options() const {
+    JointPlanOptions o = opt_.joint;
+    o.pick = CandidatePick::first_free;
+    return o;
+  }
   std::optional<PlanResult> route_tasks(const TaskPlan& tp, Progress& at, Plan& out, PlanResult& r,
                                         bool defer = false) {
-    // Searches only ask whether an edge has a motion (first_free: no clearance measured);
-    // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
-    JointPlanOptions search_joint = opt_.joint;
-    search_joint.pick = CandidatePick::first_free;
+    const JointPlanOptions search_joint = search_options();
     std::vector<std::size_t> pending(tp.tasks.size());
     for (std::size_t j = 0; j < pending.size(); ++j) pending[j] = j;
     std::vector<int> deferred(tp.tasks.size(), 0);

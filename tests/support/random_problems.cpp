@@ -2,6 +2,7 @@
 #include "support/random_problems.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -101,21 +102,27 @@ std::optional<Problem> random_problem(std::mt19937_64& rng, std::size_t n, bool 
   return std::nullopt;
 }
 
-bool dock_arm(std::mt19937_64& rng, Problem& p) {
+std::optional<std::array<Site, 2>> find_docking(const Problem& p, std::mt19937_64* rng,
+                                                 const std::function<bool(MotionOracle&, const DockedState&)>& accept) {
   MotionOracle o(p.initial);
   std::vector<Site> free;
   for (const Cell& c : p.initial.cells())
     for (Dir d : kDirs)
       if (o.free_site(Site{c.id, d})) free.push_back(Site{c.id, d});
-  std::shuffle(free.begin(), free.end(), rng);
+  if (rng) std::shuffle(free.begin(), free.end(), *rng);
   for (const Site& a : free)
     for (const Site& b : o.crawl_targets(a, a)) {
       const auto q = o.leavable_posture({a, b});  // an arm that can start moving
-      if (!q || !o.can_crawl(DockedState{{a, b}, *q})) continue;  // and is not boxed in
-      p.initial.arm = std::array<Site, 2>{a, b};
-      return true;
+      if (q && accept(o, DockedState{{a, b}, *q})) return std::array<Site, 2>{a, b};
     }
-  return false;
+  return std::nullopt;
+}
+
+bool dock_arm(std::mt19937_64& rng, Problem& p) {
+  // ... and is not boxed in.
+  const auto sites = find_docking(p, &rng, [](MotionOracle& o, const DockedState& s) { return o.can_crawl(s); });
+  if (sites) p.initial.arm = *sites;
+  return sites.has_value();
 }
 
 }  // namespace random_problems

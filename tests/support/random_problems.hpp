@@ -2,11 +2,14 @@
 // shared by the task and planner campaigns so that they draw the same problems.
 #pragma once
 
+#include <array>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <random>
 #include <vector>
 
+#include "cellsat/path.hpp"
 #include "cellsat/problem.hpp"
 
 namespace random_problems {
@@ -21,6 +24,12 @@ bool dress(std::mt19937_64& rng, const std::vector<cellsat::Vec3i>& shape, std::
 // specialized types unless basic_only), some expected cells naming their id; or nullopt.
 // No arm sites (the task planners need none).
 std::optional<cellsat::Problem> random_problem(std::mt19937_64& rng, std::size_t n, bool basic_only);
+// The first pair of free sites of the initial body that reach each other, in a posture from
+// which an end can back out of its site (MotionOracle::leavable_posture), that `accept`
+// takes; sites in body order, shuffled by `rng` when one is given.
+std::optional<std::array<cellsat::Site, 2>> find_docking(
+    const cellsat::Problem& p, std::mt19937_64* rng,
+    const std::function<bool(cellsat::MotionOracle&, const cellsat::DockedState&)>& accept);
 // Docks the arm on two free sites of the initial body that reach each other, in a posture
 // from which an end can back out of its site and then crawl, collision-free, to another
 // site (the first such pair in a seeded random order): an arm that reached its sites by
