@@ -394,4 +394,29 @@ TEST(PlannerExamples, Sat16DirectPlansWithFewerMotionsThanThePaper) {
             << " motions; fallback: " << (r.fallback.empty() ? "none" : r.fallback) << "\n";
 }
 
+// End to end with the direct planner on the 28-cell example. A solar panel ('sol03') can
+// leave its place only before its neighbour's panel ('sol02') lands beside it: every carry
+// out meets that panel. The path layer names the cell in the way, and the re-plan moves it
+// aside and back (an eviction), so the whole plan is found and verified.
+TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "the 28-cell end-to-end plan runs in the Release suite only";
+#endif
+  const auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat28/problem.yaml");
+  ASSERT_TRUE(p) << p.error.to_string();
+  PlanOptions o;
+  o.planner = "direct";
+  const PlanResult r = plan(*p, o);
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  EXPECT_EQ(r.plan->planner, "direct");
+  const VerifyReport v = verify(*p, *r.plan);
+  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
+  const PlanStats& s = r.plan->stats;
+  std::cout << "[ sat28    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
+            << " crawls; lower bound " << s.lower_bound_carries << " carries; planning " << s.time_ms.total
+            << " ms; fallback: " << (r.fallback.empty() ? "none" : r.fallback) << "\n";
+}
+
 }  // namespace

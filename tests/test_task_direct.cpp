@@ -228,6 +228,50 @@ TEST(TaskDirect, AvoidedMovesAreNotMade) {
   }
 }
 
+// An eviction (the path layer found a cell in place in the way of a move): the cell leaves
+// its position before the blocked cell moves, nothing lands there until the blocked cell is
+// in place, and the plan still ends in the expected body.
+TEST(TaskDirect, AnEvictedCellStepsAsideFirst) {
+  for (const char* name : {"plate4", "sat16", "sat28"}) {
+    const Problem p = load(name);
+    const TaskResult first = plan_tasks_direct(p);
+    ASSERT_TRUE(first) << name;
+    ASSERT_FALSE(first.plan->tasks.empty()) << name;
+    std::vector<bool> moved(p.initial.size(), false);
+    for (const Task& t : first.plan->tasks)
+      for (const TaskMove& m : t.moves) moved[m.cell] = true;
+    std::vector<bool> cut(p.initial.size(), false);
+    for (CellIndex c : p.initial.articulation_points()) cut[c] = true;
+    const CellIndex blocked = first.plan->tasks.front().moves.front().cell;
+    CellIndex aside = kNoCell;
+    for (CellIndex c = 0; c < p.initial.size() && aside == kNoCell; ++c)
+      if (!moved[c] && !cut[c]) aside = c;
+    ASSERT_NE(aside, kNoCell) << name << ": no cell in place can step aside";
+    const Vec3i from = p.initial.cell(aside).at;
+    DirectPlannerOptions o;
+    o.paper_fallback = false;
+    o.evict.push_back({aside, from, blocked});
+    const TaskResult again = plan_tasks_direct(p, o);
+    ASSERT_TRUE(again) << name << ": " << again.failure->message;
+    EXPECT_EQ(independent_check(p, *again.plan), "") << name;
+    // The task that puts `blocked` in place for good: its last move.
+    const auto& tasks = again.plan->tasks;
+    std::size_t placed = tasks.size(), left = tasks.size(), first_blocked = tasks.size();
+    for (std::size_t k = 0; k < tasks.size(); ++k)
+      for (const TaskMove& m : tasks[k].moves) {
+        if (m.cell == blocked) {
+          placed = k;
+          first_blocked = std::min(first_blocked, k);
+        }
+        if (m.cell == aside && m.from == from) left = std::min(left, k);
+      }
+    ASSERT_LT(left, first_blocked) << name << ": '" << p.initial.cell(aside).id << "' did not step aside first";
+    for (std::size_t k = left + 1; k <= placed && k < tasks.size(); ++k)
+      for (const TaskMove& m : tasks[k].moves)
+        EXPECT_NE(m.to, from) << name << ": task " << k << " lands on the kept position before '"
+                              << p.initial.cell(blocked).id << "' is in place";
+  }
+}
 
 TEST(TaskDirect, NothingToDoGivesNoTasks) {
   const Problem src = load("sat16");

@@ -297,6 +297,10 @@ struct CheckedMotionResult {
   std::optional<CheckedMotion> motion;
   MotionFailure failure = MotionFailure::none;
   std::string reason;
+  // A collision in the separate phase every candidate shares: the id of the body cell it
+  // meets (empty when it meets a link, or the failure is elsewhere). No candidate of this
+  // motion can leave while that cell stands there.
+  std::string stuck_on;
   explicit operator bool() const { return motion.has_value(); }
 };
 

@@ -98,6 +98,10 @@ class MotionOracle {
   const std::shared_ptr<const ReachTable>& shared_reach() const { return reach_; }
   std::uint64_t seed() const { return seed_; }
   const OracleStats& stats() const { return stats_; }
+  // The body cells that stopped carries leaving: for each cell id, how many carry
+  // evaluations of this oracle failed because every candidate's separate phase (the carried
+  // cell or a link backing out) met that cell. A planner can move such a cell out of the way.
+  const std::map<std::string, std::size_t>& carries_stuck_on() const { return stuck_on_; }
   // The reach radius: the largest distance between a base site's centre and the centre of
   // a site it reaches (ReachTable::sites()), in cell units.
   double reach_radius() const { return reach_radius_; }
@@ -182,6 +186,7 @@ class MotionOracle {
   std::unique_ptr<CollisionWorld> world_;  // the whole body; a carry removes its cell and restores it
   std::map<std::string, StepOutcome> cache_;
   OracleStats stats_;
+  std::map<std::string, std::size_t> stuck_on_;
 };
 
 // ---- searches --------------------------------------------------------------------------

@@ -137,6 +137,19 @@ struct AvoidedMove {
   }
 };
 
+// A cell to move out of another's way (the path layer found that every carry of `blocked`
+// from where it stands meets `cell` while backing out): while `blocked` is not in place,
+// `cell` is parked away from `from` first, and no cell lands at `from`. Then `blocked`
+// moves, and `cell` comes back after it.
+struct Eviction {
+  CellIndex cell = kNoCell;
+  Vec3i from;
+  CellIndex blocked = kNoCell;
+  friend bool operator==(const Eviction& a, const Eviction& b) {
+    return a.cell == b.cell && a.from == b.from && a.blocked == b.blocked;
+  }
+};
+
 struct DirectPlannerOptions {
   std::size_t placements_tried = 4;  // free placement: how many of the best placements to try
   std::size_t max_steps = 0;         // tasks per placement before giving up; 0: 4 n + 16
@@ -144,6 +157,7 @@ struct DirectPlannerOptions {
   // Moves never chosen: the assignment prefers other targets for these cells, and a cell
   // whose only target is avoided from where it stands is swapped or parked first.
   std::vector<AvoidedMove> avoid;
+  std::vector<Eviction> evict;
 };
 TaskResult plan_tasks_direct(const Problem& problem, const DirectPlannerOptions& options = {});
 

@@ -79,10 +79,14 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
         piece.t.assign(c0.rows.t.begin(), c0.rows.t.begin() + static_cast<std::ptrdiff_t>(last + 1));
         piece.q.assign(c0.rows.q.begin(), c0.rows.q.begin() + static_cast<std::ptrdiff_t>(last + 1));
         const SweepResult s = sweep_rows(piece, MotionPhases{last, last + 1});
-        if (s.contact)
-          return checked_fail(MotionFailure::collision,
-                              "every one of the " + std::to_string(jm.candidates.size()) +
-                                  " candidate motions collides in the separate phase they share: " + s.contact->what);
+        if (s.contact) {
+          CheckedMotionResult r = checked_fail(MotionFailure::collision,
+                                               "every one of the " + std::to_string(jm.candidates.size()) +
+                                                   " candidate motions collides in the separate phase they share: " +
+                                                   s.contact->what);
+          if (s.contact->cell != kNoWorldCell) r.stuck_on = scene.world->id(s.contact->cell);
+          return r;
+        }
       }
     }
 

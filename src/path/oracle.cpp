@@ -520,6 +520,7 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
   }
   ++stats_.evaluations;
   CheckedMotionResult m = plan_checked_step_motion(arm_, r, scene, options_, seed);
+  if (!m && !m.stuck_on.empty()) ++stuck_on_[m.stuck_on];
   if (!m)
     return fail(PathFailure::motion,
                 std::string(single ? "carry" : "group carry") + " of " + what + " to " + to_string(at) +

@@ -158,6 +158,8 @@ class Planner {
       DirectPlannerOptions direct;
       direct.paper_fallback = false;
       direct.avoid = unroutable_;
+      direct.evict = evictions_;
+      evictions_planned_ = evictions_.size();
       TaskResult again = plan_tasks_direct(here(), direct);
       if (!again) break;
       ++replans;
@@ -233,6 +235,9 @@ class Planner {
   std::size_t last_route_evaluations_ = 0;  // of the last task route_task tried
   std::shared_ptr<const ReachTable> reach_;
   std::vector<AvoidedMove> unroutable_;  // one-cell moves whose route search failed
+  std::vector<Eviction> evictions_;      // cells found in the way of such a move
+  std::size_t evictions_planned_ = 0;    // the first ones, which a re-plan has had
+  CellIndex last_route_stuck_on_ = kNoCell;  // the cell most of its failed carries met backing out
 
   // Where planning stands: the body and the docked arm after the steps so far.
   struct Progress {
@@ -290,9 +295,19 @@ class Planner {
         if (f->status != PlanStatus::no_route || !defer || stopped_ || timed_out_) return f;
         if (last_route_evaluations_ > 0) {
           if (!task.group()) {
+            // A cell in the way of every carry is moved aside in the next plan; a move that
+            // fails otherwise (or again once that was tried) is avoided from where it starts.
             const TaskMove& m = task.moves[0];
+            const CellIndex y = last_route_stuck_on_;
+            const Eviction aside{y, y == kNoCell ? Vec3i{} : at.state.at[y], m.cell};
             const AvoidedMove failed_move{m.cell, at.state.at[m.cell], m.to};
-            if (std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
+            const auto known = std::find(evictions_.begin(), evictions_.end(), aside);
+            const bool tried = known < evictions_.begin() + static_cast<std::ptrdiff_t>(evictions_planned_);
+            const bool evictable = y != kNoCell && y != m.cell;
+            if (evictable && known == evictions_.end())
+              evictions_.push_back(aside);
+            else if ((!evictable || tried) &&
+                     std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
               unroutable_.push_back(failed_move);
           }
           if (++deferred[j] > kDeferrals) return f;
@@ -335,6 +350,13 @@ class Planner {
       }
       r.evaluations += route.evaluations;
       last_route_evaluations_ = route.evaluations;
+      last_route_stuck_on_ = kNoCell;
+      std::size_t stuck_on_count = 0;
+      for (const auto& [id, n] : oracle.carries_stuck_on())
+        if (n > stuck_on_count) {
+          stuck_on_count = n;
+          last_route_stuck_on_ = p_.initial.find(id);
+        }
       const auto report = [&](bool ok, const std::string& why) {
         if (!opt_.progress) return;
         TaskProgress t;
@@ -350,11 +372,16 @@ class Planner {
         opt_.progress(t);
       };
       if (!route) {
-        report(false, route.reason);
+        // Name the cell in the way, when the carries could not even leave.
+        std::string why = route.reason;
+        if (last_route_stuck_on_ != kNoCell)
+          why += "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '" +
+                 p_.initial.cell(last_route_stuck_on_).id + "'";
+        report(false, why);
         if (stopped_ || timed_out_) return std::nullopt;
         PlanResult f = r;
         f.status = PlanStatus::no_route;
-        f.message = task_text(p_, task, i) + ": " + route.reason;
+        f.message = task_text(p_, task, i) + ": " + why;
         return f;
       }
       if (opt_.joint.pick != CandidatePick::first_free) {

@@ -132,8 +132,8 @@ std::vector<Placement> candidate_placements(const Problem& p, std::size_t limit)
 // One run of the direct planner under one placement.
 class Direct {
  public:
-  Direct(const Problem& p, const Placement& pl, const std::vector<AvoidedMove>& avoid)
-      : p_(p), pl_(pl), state_(initial_state(p)), avoid_(avoid) {
+  Direct(const Problem& p, const Placement& pl, const DirectPlannerOptions& options)
+      : p_(p), pl_(pl), state_(initial_state(p)), avoid_(options.avoid), evict_(options.evict) {
     const std::size_t n = p.initial.size();
     for (CellIndex e = 0; e < p.expected.size(); ++e) {
       const Cell& ec = p.expected.cell(e);
@@ -197,6 +197,7 @@ class Direct {
     while (tasks_.size() <= max_steps) {
       rebuild();
       if (remaining_ == 0) return true;
+      if (evict_move()) continue;
       if (direct_move()) continue;
       if (swap_move()) continue;
       if (park_move()) continue;
@@ -244,6 +245,20 @@ class Direct {
   bool avoided(CellIndex c, Vec3i q) const {
     const AvoidedMove m{c, state_.at[c], q};
     return std::find(avoid_.begin(), avoid_.end(), m) != avoid_.end();
+  }
+  bool known(const Eviction& v) const { return v.cell < goal_.size() && v.blocked < goal_.size(); }
+  // Whether q is kept empty for an eviction: its cell has left (or is to leave) q, and the
+  // cell it blocked is not yet in place.
+  bool reserved(Vec3i q) const {
+    return std::any_of(evict_.begin(), evict_.end(),
+                       [&](const Eviction& v) { return known(v) && v.from == q && !done(v.blocked); });
+  }
+  // Whether c is a blocked cell whose blocker has left: it goes first, before another
+  // landing closes the way out again.
+  bool freed(CellIndex c) const {
+    return std::any_of(evict_.begin(), evict_.end(), [&](const Eviction& v) {
+      return known(v) && v.blocked == c && state_.at[v.cell] != v.from;
+    });
   }
   CellIndex occupant(Vec3i q) const {
     auto it = occ_.find(q);
@@ -320,14 +335,31 @@ class Direct {
   using Score = std::tuple<std::int64_t, std::int64_t, CellIndex>;
   Score score(CellIndex c, Vec3i q) const { return {l1(state_.at[c] - last_), l1(q - state_.at[c]), c}; }
 
+  // An eviction due: its cell still stands where it blocks a cell not yet in place. It
+  // goes to its own target when it has one it can take now, else to a park.
+  bool evict_move() {
+    for (const Eviction& v : evict_) {
+      if (!known(v)) continue;
+      const CellIndex c = v.cell;
+      if (state_.at[c] != v.from || done(v.blocked) || cut_[c]) continue;
+      const CellIndex e = goal_[c];
+      if (!done(c) && valid(c, tpos_[e], trot_[e], cut_) && !avoided(c, tpos_[e]) && !reserved(tpos_[e])) {
+        push(c, tpos_[e], trot_[e], TaskPhase::grow);
+        return true;
+      }
+      if (park_move(c, v.blocked)) return true;
+    }
+    return false;
+  }
+
   bool direct_move() {
-    std::optional<std::tuple<bool, Score>> best;
+    std::optional<std::tuple<bool, bool, Score>> best;
     CellIndex pick = kNoCell;
     for (CellIndex c = 0; c < goal_.size(); ++c) {
       if (done(c)) continue;
       const CellIndex e = goal_[c];
-      if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e])) continue;
-      const auto s = std::make_tuple(!grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
+      if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) continue;
+      const auto s = std::make_tuple(!freed(c), !grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
       if (!best || s < *best) {
         best = s;
         pick = c;
@@ -352,7 +384,7 @@ class Direct {
         if (d == c || done(d) || pinned_to_[d] != kNoCell) continue;
         if (p_.initial.cell(d).type != p_.initial.cell(c).type) continue;
         const CellIndex e = goal_[d];
-        if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e])) continue;
+        if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) continue;
         const auto s = std::make_tuple(c_done, !grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
         if (!best || s < *best) {
           best = s;
@@ -373,7 +405,9 @@ class Direct {
   // Parks: some cell (not done first; the last moved cell never) to a free non-target
   // position next to the body, in an orientation that keeps the body valid; the one after
   // which the most direct moves are valid, then the cheaper one.
-  bool park_move() {
+  // `only`: park that cell alone (an eviction), and not next to `clear` (the cell it blocked,
+  // which must keep its way out).
+  bool park_move(CellIndex only = kNoCell, CellIndex clear = kNoCell) {
     const std::size_t n = p_.initial.size();
     struct Cand {
       bool on_target;  // a free target position: a park of last resort
@@ -408,7 +442,7 @@ class Direct {
       std::sort(spots.begin(), spots.end());
     }
     for (CellIndex c = 0; c < n; ++c) {
-      if (cut_[c] || c == last_cell) continue;
+      if (cut_[c] || c == last_cell || (only != kNoCell && c != only)) continue;
       const Vec3i goal_at = tpos_[goal_[c]];
       // The nearest few spots (park there, then on to the goal), each in the first
       // orientation that is valid: the current, the goal's, then all 24.
@@ -418,7 +452,8 @@ class Direct {
       std::size_t tried = 0;
       for (const auto& [cost, q] : near) {
         if (tried >= 4) break;
-        if (avoided(c, q)) continue;
+        if (avoided(c, q) || reserved(q)) continue;
+        if (clear != kNoCell && l1(q - state_.at[clear]) <= 1) continue;
         std::optional<Rotation> o;
         if (valid(c, q, state_.orientation[c], cut_)) {
           o = state_.orientation[c];
@@ -500,6 +535,7 @@ class Direct {
   std::string diagnosis_;
   std::unordered_set<std::uint64_t> visited_;  // bodies passed through (hashes)
   const std::vector<AvoidedMove>& avoid_;
+  const std::vector<Eviction>& evict_;
 };
 
 }  // namespace
@@ -516,7 +552,7 @@ TaskResult plan_tasks_direct(const Problem& p, const DirectPlannerOptions& optio
   const std::size_t lower = lower_bound_carries(p).carries;
   std::string first_diagnosis;
   for (const Placement& pl : candidate_placements(p, std::max<std::size_t>(options.placements_tried, 1))) {
-    Direct d(p, pl, options.avoid);
+    Direct d(p, pl, options);
     if (!d.run(budget)) {
       if (first_diagnosis.empty()) first_diagnosis = d.diagnosis();
       continue;
