@@ -15,6 +15,7 @@
 #include "cellsat/io.hpp"
 #include "cellsat/path.hpp"
 #include "cellsat/planner.hpp"
+#include "cellsat/replay.hpp"
 #include "cellsat/verify.hpp"
 #include "support/args.hpp"
 #include "support/plan_builder.hpp"
@@ -413,6 +414,20 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
                  << v.violation->message;
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
+  // The eviction: 'sol02' leaves [3, 0, -1] after it had landed there (and comes back: the
+  // verifier checked the final body).
+  const auto replay = PlanReplay::make(p->initial, *r.plan, o.arm);
+  ASSERT_TRUE(replay);
+  const Vec3i in_place{3, 0, -1};
+  bool landed = false, aside = false;
+  for (std::size_t k = 0; k < r.plan->steps.size() && !aside; ++k)
+    for (const MovedCell& m : r.plan->steps[k].moved)
+      if (m.cell == "sol02") {
+        const Configuration& before = replay->body_before(k);
+        aside = landed && before.cell(before.find("sol02")).at == in_place;
+        landed = landed || m.at == in_place;
+      }
+  EXPECT_TRUE(aside) << "'sol02' never stepped aside from " << to_string(in_place);
   const PlanStats& s = r.plan->stats;
   std::cout << "[ sat28    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
             << " crawls; lower bound " << s.lower_bound_carries << " carries; planning " << s.time_ms.total
