@@ -367,6 +367,20 @@ TEST(PlannerExamples, Sat16PlansAndVerifies) {
             << " motion evaluations; planning " << s.time_ms.total << " ms (task " << s.time_ms.task << ")\n";
 }
 
+// Plans data/examples/NAME end to end with `o` into `r` and checks that the verifier
+// accepts the plan (fatal failures otherwise: the caller returns on HasFatalFailure()).
+void plan_example_verified(const std::string& name, const PlanOptions& o, std::optional<Problem>& p, PlanResult& r) {
+  auto loaded = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/" + name + "/problem.yaml");
+  ASSERT_TRUE(loaded) << loaded.error.to_string();
+  p = std::move(*loaded);
+  r = plan(*p, o);
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  EXPECT_EQ(r.plan->planner, o.planner);
+  const VerifyReport v = verify(*p, *r.plan);
+  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+}
+
 // End to end with the direct planner on the 16-cell example: it moves only what must move,
 // so its verified plan has fewer motions than the paper's on the same problem. Its third
 // task has no route at first (a thruster beside the body); put off, it is routed once the
@@ -375,16 +389,12 @@ TEST(PlannerExamples, Sat16DirectPlansWithFewerMotionsThanThePaper) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
 #endif
-  const auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat16/problem.yaml");
-  ASSERT_TRUE(p) << p.error.to_string();
+  std::optional<Problem> p;
   PlanOptions o;
   o.planner = "direct";
-  const PlanResult r = plan(*p, o);
-  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
-  EXPECT_EQ(r.plan->planner, "direct");
-  const VerifyReport v = verify(*p, *r.plan);
-  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
-                 << v.violation->message;
+  PlanResult r;
+  plan_example_verified("sat16", o, p, r);
+  if (HasFatalFailure()) return;
   const PlanResult paper = plan(*p, paper_options());
   ASSERT_TRUE(paper) << paper.message;
   EXPECT_LT(r.plan->stats.motions, paper.plan->stats.motions);
@@ -403,16 +413,12 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "the 28-cell end-to-end plan runs in the Release suite only";
 #endif
-  const auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat28/problem.yaml");
-  ASSERT_TRUE(p) << p.error.to_string();
+  std::optional<Problem> p;
   PlanOptions o;
   o.planner = "direct";
-  const PlanResult r = plan(*p, o);
-  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
-  EXPECT_EQ(r.plan->planner, "direct");
-  const VerifyReport v = verify(*p, *r.plan);
-  ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
-                 << v.violation->message;
+  PlanResult r;
+  plan_example_verified("sat28", o, p, r);
+  if (HasFatalFailure()) return;
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
   // The eviction: 'sol02' leaves [3, 0, -1] after it had landed there (and comes back: the
   // verifier checked the final body).
