@@ -420,20 +420,21 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
   plan_example_verified("sat28", o, p, r);
   if (HasFatalFailure()) return;
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
-  // The eviction: 'sol02' leaves [3, 0, -1] after it had landed there (and comes back: the
-  // verifier checked the final body).
+  // The eviction: 'sol03' lands in place for good while 'sol02', which had been at
+  // [3, 0, -1] before, is away from there (it comes back after: the verifier checked the
+  // final body).
   const auto replay = PlanReplay::make(p->initial, *r.plan, o.arm);
   ASSERT_TRUE(replay);
   const Vec3i in_place{3, 0, -1};
-  bool landed = false, aside = false;
-  for (std::size_t k = 0; k < r.plan->steps.size() && !aside; ++k)
-    for (const MovedCell& m : r.plan->steps[k].moved)
-      if (m.cell == "sol02") {
-        const Configuration& before = replay->body_before(k);
-        aside = landed && before.cell(before.find("sol02")).at == in_place;
-        landed = landed || m.at == in_place;
-      }
-  EXPECT_TRUE(aside) << "'sol02' never stepped aside from " << to_string(in_place);
+  std::size_t sol03_placed = r.plan->steps.size(), sol02_there = r.plan->steps.size();
+  for (std::size_t k = 0; k < r.plan->steps.size(); ++k)
+    for (const MovedCell& m : r.plan->steps[k].moved) {
+      if (m.cell == "sol03") sol03_placed = k;
+      if (m.cell == "sol02" && m.at == in_place && sol02_there == r.plan->steps.size()) sol02_there = k;
+    }
+  ASSERT_LT(sol02_there, sol03_placed) << "'sol02' was not at " << to_string(in_place) << " before 'sol03' moved";
+  const Configuration& then = replay->body_before(sol03_placed);
+  EXPECT_NE(then.cell(then.find("sol02")).at, in_place) << "'sol03' left with 'sol02' in its way";
   const PlanStats& s = r.plan->stats;
   std::cout << "[ sat28    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
             << " crawls; lower bound " << s.lower_bound_carries << " carries; planning " << s.time_ms.total
