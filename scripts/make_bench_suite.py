@@ -68,11 +68,14 @@ def free_dirs(at, occupied):
     return [d for d in sorted(DIRS) if add(at, DIRS[d]) not in occupied]
 
 
-def orientation_for(cell_type, at, occupied, rng):
+def orientation_for(cell_type, at, occupied, rng, claimed=frozenset()):
     """An orientation whose functional faces face empty positions, or None (no
     orientation fits) — basic cells need none. Thrusters and antennas carry their
-    functional face on local +z, panels on local +x and -x."""
-    free = free_dirs(at, occupied)
+    functional face on local +z, panels on local +x and -x. No functional face faces a
+    position in `claimed` (one another functional face faces already): functional parts
+    reach into the position they face, and two in one position can meet, which makes a
+    body that cannot be (docs/input-formats.md)."""
+    free = [d for d in free_dirs(at, occupied) if add(at, DIRS[d]) not in claimed]
     if cell_type in ("thruster", "communication"):
         if not free:
             return False
@@ -98,11 +101,16 @@ def dress(rng, shape, types):
     rng.shuffle(slots)
     order = sorted(types, key=lambda t: t in BASIC)  # specialized first
     out = []
+    claimed = set()  # positions that a functional face faces
     for t in order:
         for k, at in enumerate(slots):
-            o = orientation_for(t, at, occupied, rng)
+            o = orientation_for(t, at, occupied, rng, claimed)
             if o is False:
                 continue
+            if o is not None:
+                z, x = o
+                faces = [z] if t in ("thruster", "communication") else [x, OPPOSITE[x]]
+                claimed.update(add(at, DIRS[d]) for d in faces)
             out.append((t, at, o))
             del slots[k]
             break

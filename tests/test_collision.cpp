@@ -806,4 +806,60 @@ TEST(Collision, ClearanceSkipsSeparateAndDock) {
   EXPECT_EQ(cl.what, "link 4 to cell 'b2'");
 }
 
+
+// ---- functional parts that meet at rest -----------------------------------------------
+
+// An antenna pointing -y and a nozzle pointing -z reach into one empty position, [0, -1, 0]
+// (the pair that stalled a generated problem: neither could move without meeting the other).
+std::vector<Cell> antenna_and_nozzle(Dir nozzle) {
+  const Catalog& cat = Catalog::default_catalog();
+  return {Cell{"a01", *cat.find("communication"), Vec3i{0, 0, 0}, Rotation::from_z(Dir::ny)},
+          Cell{"c01", *cat.find("controller"), Vec3i{0, 0, 1}, Rotation()},
+          Cell{"t01", *cat.find("thruster"), Vec3i{0, -1, 1}, Rotation::from_z(nozzle)}};
+}
+Configuration body_of(const std::vector<Cell>& cells) {
+  Configuration body;
+  for (const Cell& c : cells) EXPECT_FALSE(body.add(c));
+  return body;
+}
+
+// The pair is found, lower index first, whatever the order the cells were added in; and it
+// is the same pair the sweep would meet: a nozzle turned away from the antenna meets nothing.
+TEST(RestingOverlap, FunctionalPartsInOneEmptyPositionMeet) {
+  std::vector<Cell> cells = antenna_and_nozzle(Dir::nz);
+  const Configuration body = body_of(cells);
+  ASSERT_FALSE(body.validate(false)) << "the lattice rules allow this body";
+  const auto o = resting_overlap(body);
+  ASSERT_TRUE(o.has_value());
+  EXPECT_EQ(*o, (std::pair<CellIndex, CellIndex>{0, 2}));
+  const std::string m = resting_overlap_message(body, *o);
+  EXPECT_NE(m.find("'a01' (communication at [0, 0, 0])"), std::string::npos) << m;
+  EXPECT_NE(m.find("'t01' (thruster at [0, -1, 1])"), std::string::npos) << m;
+
+  std::reverse(cells.begin(), cells.end());
+  EXPECT_EQ(resting_overlap(body_of(cells)), (std::pair<CellIndex, CellIndex>{0, 2}));
+
+  const Configuration apart = body_of(antenna_and_nozzle(Dir::pz));
+  ASSERT_FALSE(apart.validate(false));
+  EXPECT_FALSE(resting_overlap(apart).has_value());
+  // The world's own query agrees, from either cell of the pair.
+  const CollisionWorld world(body);
+  EXPECT_EQ(world.cells_meeting_mesh(0), (std::vector<WorldCell>{2}));
+  EXPECT_EQ(world.cells_meeting_mesh(2), (std::vector<WorldCell>{0}));
+  EXPECT_TRUE(world.cells_meeting_mesh(1).empty()) << "a controller has no mesh";
+}
+
+// Two solar panels facing each other across one empty position reach 0.1 into it each: they
+// do not meet, and neither do the cubes of a lattice (shrunk by the margin).
+TEST(RestingOverlap, PanelsAcrossAGapAndPlainCubesDoNotMeet) {
+  const Catalog& cat = Catalog::default_catalog();
+  const TypeIndex sol = *cat.find("solar_panel"), ctl = *cat.find("controller");
+  const Configuration body = body_of({Cell{"s1", sol, Vec3i{0, 0, 0}, Rotation()},
+                                      Cell{"s2", sol, Vec3i{2, 0, 0}, Rotation()},
+                                      Cell{"c1", ctl, Vec3i{0, 1, 0}, Rotation()},
+                                      Cell{"c2", ctl, Vec3i{1, 1, 0}, Rotation()},
+                                      Cell{"c3", ctl, Vec3i{2, 1, 0}, Rotation()}});
+  EXPECT_FALSE(resting_overlap(body).has_value());
+}
+
 }  // namespace

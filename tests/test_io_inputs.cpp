@@ -910,6 +910,26 @@ TEST(IoInputs, CatalogMissingOrEmptyTypes) {
                        "c.yaml", Pos{4, 9}, "unknown key 'klass' in type 'hub'; did you mean 'class'?"));
 }
 
+// A body the lattice rules allow but whose functional parts meet where they rest (an
+// antenna and a nozzle reaching into one empty position) cannot be: it is refused at the
+// later cell of the pair, naming both.
+TEST(IoInputs, FunctionalPartsThatMeetAtRestAreRefused) {
+  const std::string text = lines({
+      "format: cellsat-config",
+      "version: 1",
+      "cells:",
+      "  - {id: a01, type: communication, at: [0, 0, 0], orientation: {z: -y}}",
+      "  - {id: c01, type: controller, at: [0, 0, 1]}",
+      "  - {id: t01, type: thruster, at: [0, -1, 1], orientation: {z: -z}}",
+  });
+  EXPECT_TRUE(Rejected(config(text), "t.yaml", Pos{6, 5},
+                       "the functional parts of 'a01' (communication at [0, 0, 0]) and 't01' (thruster at [0, -1, 1]) "
+                       "meet where the cells rest"));
+  std::string apart = text;
+  apart.replace(apart.find("{z: -z}"), 7, "{z: +z}");
+  EXPECT_TRUE(Accepted(config(apart)));
+}
+
 }  // namespace
 
 // ---- arm reach (DESIGN §3: the two arm sites must be reachable from each other) ---------

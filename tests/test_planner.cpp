@@ -93,6 +93,30 @@ TEST(Planner, AnArmThatCannotLeaveItsSitesIsAnInvalidProblem) {
   }
 }
 
+// A body whose functional parts meet where they rest (an antenna and a nozzle reaching into
+// one empty position) cannot be, in the initial configuration or the expected one: an
+// invalid problem naming both cells, before any planning (a library user builds problems
+// without the file reader, which refuses such bodies too).
+TEST(Planner, FunctionalPartsThatMeetAtRestMakeAnInvalidProblem) {
+  const auto body = [](Dir nozzle) {
+    return std::vector<Cell>{make_cell("a01", "communication", {0, 0, 0}, Rotation::from_z(Dir::ny)),
+                             make_cell("c01", "controller", {0, 0, 1}),
+                             make_cell("t01", "thruster", {0, -1, 1}, Rotation::from_z(nozzle))};
+  };
+  const std::array<Site, 2> sites{Site{"c01", Dir::pz}, Site{"c01", Dir::px}};
+  for (const bool in_initial : {true, false}) {
+    const Problem p = plan_builder::make_problem(make_body(body(in_initial ? Dir::nz : Dir::pz), sites),
+                                                 make_body(body(in_initial ? Dir::pz : Dir::nz)));
+    const PlanResult r = plan(p, {});
+    EXPECT_EQ(r.status, PlanStatus::invalid_problem) << r.message;
+    EXPECT_NE(r.message.find(in_initial ? "initial configuration: the functional parts of 'a01'"
+                                        : "expected configuration: the functional parts of 'a01'"),
+              std::string::npos)
+        << r.message;
+    EXPECT_EQ(r.evaluations, 0u);
+  }
+}
+
 // An arm that can back out of its sites but whose every first crawl collides (boxed in)
 // cannot start any task; the failure says so instead of only naming the first task. The
 // boxed-in arms come from seeded random bodies (the first docking the generator would
@@ -301,6 +325,25 @@ TEST(Planner, DirectPlansWhereverThePaperPlans) {
   EXPECT_GT(made, 0);
   std::cout << "[ planner  ] random problems: " << made << " made, the paper plans " << paper_ok << ", direct "
             << direct_ok << " (with fewer motions than the paper's in " << direct_fewer << ")\n";
+}
+
+// The campaign's problems are bodies that can be: no two functional parts meet where the
+// cells rest (the generator keeps functional faces off one another's positions; four of
+// the first 20 problems had such parts before it did, and none of them could plan).
+TEST(Planner, GeneratedBodiesHaveNoFunctionalPartsThatMeet) {
+  std::mt19937_64 rng(test_args::seed(0x0bd1e5ull));
+  const int cases = test_args::cases(40);
+  int made = 0;
+  for (int c = 0; c < cases; ++c) {
+    const auto p = random_problems::random_problem(rng, 8 + static_cast<std::size_t>(c % 57), false);
+    if (!p) continue;
+    ++made;
+    for (const Configuration* body : {&p->initial, &p->expected}) {
+      const auto o = resting_overlap(*body);
+      EXPECT_FALSE(o) << "case " << c << ": " << resting_overlap_message(*body, *o);
+    }
+  }
+  EXPECT_GE(made, cases * 9 / 10);
 }
 
 // Robustness on generated problems of 8-16 cells (issue 5's campaign, its fast subset):

@@ -27,122 +27,122 @@ initial:
     - {id: pwr004, type: power, at: [-1, 1, -1]}
     - {id: cmp006, type: computation, at: [1, 1, -1]}
     - {id: com004, type: communication, at: [-3, 2, -1], orientation: {z: -z, x: -x}}
-    - {id: pwr005, type: power, at: [-2, 2, -1]}
+    - {id: ctl004, type: controller, at: [-2, 2, -1]}
     - {id: nav002, type: navigation, at: [-1, 2, -1]}
     - {id: sol001, type: solar_panel, at: [1, 2, -1], orientation: {z: -z, x: +x}}
-    - {id: pwr006, type: power, at: [-5, -3, 0]}
+    - {id: pwr005, type: power, at: [-5, -3, 0]}
     - {id: sol002, type: solar_panel, at: [-2, -3, 0], orientation: {z: -x, x: +z}}
-    - {id: ctl004, type: controller, at: [-1, -3, 0]}
-    - {id: sol003, type: solar_panel, at: [-5, -2, 0], orientation: {z: +x, x: +z}}
-    - {id: pwr007, type: power, at: [-4, -2, 0]}
+    - {id: ctl005, type: controller, at: [-1, -3, 0]}
+    - {id: sol003, type: solar_panel, at: [-5, -2, 0], orientation: {z: +x, x: -z}}
+    - {id: pwr006, type: power, at: [-4, -2, 0]}
     - {id: cmp007, type: computation, at: [-3, -2, 0]}
     - {id: nav003, type: navigation, at: [-2, -2, 0]}
     - {id: nav004, type: navigation, at: [-1, -2, 0]}
     - {id: com005, type: communication, at: [0, -2, 0], orientation: {z: -y, x: -z}}
     - {id: cmp008, type: computation, at: [1, -2, 0]}
     - {id: nav005, type: navigation, at: [-5, -1, 0]}
-    - {id: ctl005, type: controller, at: [-4, -1, 0]}
+    - {id: ctl006, type: controller, at: [-4, -1, 0]}
     - {id: cmp009, type: computation, at: [-3, -1, 0]}
     - {id: com006, type: communication, at: [-2, -1, 0], orientation: {z: -z, x: -y}}
     - {id: cmp010, type: computation, at: [-1, -1, 0]}
     - {id: nav006, type: navigation, at: [0, -1, 0]}
-    - {id: ctl006, type: controller, at: [1, -1, 0]}
+    - {id: ctl007, type: controller, at: [1, -1, 0]}
     - {id: nav007, type: navigation, at: [2, -1, 0]}
     - {id: thr002, type: thruster, at: [3, -1, 0], orientation: {z: +z, x: -y}}
-    - {id: ctl007, type: controller, at: [-4, 0, 0]}
+    - {id: ctl008, type: controller, at: [-4, 0, 0]}
     - {id: thr003, type: thruster, at: [-3, 0, 0], orientation: {z: -z, x: +x}}
-    - {id: ctl008, type: controller, at: [-2, 0, 0]}
-    - {id: ctl009, type: controller, at: [-1, 0, 0]}
+    - {id: ctl009, type: controller, at: [-2, 0, 0]}
+    - {id: ctl010, type: controller, at: [-1, 0, 0]}
     - {id: nav008, type: navigation, at: [0, 0, 0]}
-    - {id: pwr008, type: power, at: [1, 0, 0]}
+    - {id: pwr007, type: power, at: [1, 0, 0]}
     - {id: thr004, type: thruster, at: [-4, 1, 0], orientation: {z: -x, x: +z}}
     - {id: cmp011, type: computation, at: [-3, 1, 0]}
-    - {id: ctl010, type: controller, at: [-2, 1, 0]}
-    - {id: nav009, type: navigation, at: [-1, 1, 0]}
+    - {id: ctl011, type: controller, at: [-2, 1, 0]}
+    - {id: ctl012, type: controller, at: [-1, 1, 0]}
     - {id: com007, type: communication, at: [0, 1, 0], orientation: {z: -z, x: +y}}
-    - {id: ctl011, type: controller, at: [1, 1, 0]}
+    - {id: ctl013, type: controller, at: [1, 1, 0]}
     - {id: thr005, type: thruster, at: [2, 1, 0], orientation: {z: +z, x: +x}}
-    - {id: pwr009, type: power, at: [-4, 2, 0]}
+    - {id: pwr008, type: power, at: [-4, 2, 0]}
     - {id: thr006, type: thruster, at: [-3, 2, 0], orientation: {z: +y, x: +z}}
     - {id: cmp012, type: computation, at: [-2, 2, 0]}
-    - {id: pwr010, type: power, at: [-1, 2, 0]}
-    - {id: pwr011, type: power, at: [0, 2, 0]}
+    - {id: pwr009, type: power, at: [-1, 2, 0]}
+    - {id: pwr010, type: power, at: [0, 2, 0]}
     - {id: cmp013, type: computation, at: [1, 2, 0]}
-    - {id: sol004, type: solar_panel, at: [-4, 3, 0], orientation: {z: +y, x: -x}}
-    - {id: nav010, type: navigation, at: [-1, 3, 0]}
-    - {id: nav011, type: navigation, at: [0, 3, 0]}
-    - {id: sol005, type: solar_panel, at: [1, 3, 0], orientation: {z: +y, x: +z}}
-    - {id: cmp014, type: computation, at: [-5, 5, 0]}
-    - {id: sol006, type: solar_panel, at: [-1, -3, 1], orientation: {z: +y, x: -x}}
+    - {id: nav009, type: navigation, at: [-4, 3, 0]}
+    - {id: cmp014, type: computation, at: [-1, 3, 0]}
+    - {id: nav010, type: navigation, at: [0, 3, 0]}
+    - {id: sol004, type: solar_panel, at: [1, 3, 0], orientation: {z: +y, x: +z}}
+    - {id: sol005, type: solar_panel, at: [-5, 5, 0], orientation: {z: -x, x: -y}}
+    - {id: nav011, type: navigation, at: [-1, -3, 1]}
     - {id: cmp015, type: computation, at: [-4, -2, 1]}
     - {id: com008, type: communication, at: [-3, -2, 1], orientation: {z: +z, x: -y}}
-    - {id: pwr012, type: power, at: [-2, -2, 1]}
-    - {id: ctl012, type: controller, at: [-1, -2, 1]}
+    - {id: pwr011, type: power, at: [-2, -2, 1]}
+    - {id: ctl014, type: controller, at: [-1, -2, 1]}
     - {id: com009, type: communication, at: [0, -2, 1], orientation: {z: -y, x: +x}}
     - {id: thr007, type: thruster, at: [1, -2, 1], orientation: {z: +x, x: -z}}
     - {id: nav012, type: navigation, at: [-4, -1, 1]}
-    - {id: pwr013, type: power, at: [-3, -1, 1]}
-    - {id: pwr014, type: power, at: [-2, -1, 1]}
+    - {id: pwr012, type: power, at: [-3, -1, 1]}
+    - {id: pwr013, type: power, at: [-2, -1, 1]}
     - {id: nav013, type: navigation, at: [-1, -1, 1]}
     - {id: nav014, type: navigation, at: [0, -1, 1]}
     - {id: cmp016, type: computation, at: [1, -1, 1]}
-    - {id: ctl013, type: controller, at: [2, -1, 1]}
+    - {id: ctl015, type: controller, at: [2, -1, 1]}
     - {id: com010, type: communication, at: [-4, 0, 1], orientation: {z: -x, x: -z}}
-    - {id: nav015, type: navigation, at: [-3, 0, 1]}
-    - {id: nav016, type: navigation, at: [-2, 0, 1]}
-    - {id: ctl014, type: controller, at: [-1, 0, 1]}
-    - {id: pwr015, type: power, at: [0, 0, 1]}
-    - {id: pwr016, type: power, at: [1, 0, 1]}
-    - {id: nav017, type: navigation, at: [-4, 1, 1]}
-    - {id: pwr017, type: power, at: [-3, 1, 1]}
-    - {id: ctl015, type: controller, at: [-2, 1, 1]}
-    - {id: nav018, type: navigation, at: [-1, 1, 1]}
-    - {id: ctl016, type: controller, at: [0, 1, 1]}
-    - {id: ctl017, type: controller, at: [1, 1, 1]}
-    - {id: ctl018, type: controller, at: [-4, 2, 1]}
-    - {id: pwr018, type: power, at: [-3, 2, 1]}
+    - {id: cmp017, type: computation, at: [-3, 0, 1]}
+    - {id: nav015, type: navigation, at: [-2, 0, 1]}
+    - {id: ctl016, type: controller, at: [-1, 0, 1]}
+    - {id: pwr014, type: power, at: [0, 0, 1]}
+    - {id: pwr015, type: power, at: [1, 0, 1]}
+    - {id: ctl017, type: controller, at: [-4, 1, 1]}
+    - {id: pwr016, type: power, at: [-3, 1, 1]}
+    - {id: nav016, type: navigation, at: [-2, 1, 1]}
+    - {id: nav017, type: navigation, at: [-1, 1, 1]}
+    - {id: nav018, type: navigation, at: [0, 1, 1]}
+    - {id: ctl018, type: controller, at: [1, 1, 1]}
+    - {id: ctl019, type: controller, at: [-4, 2, 1]}
+    - {id: pwr017, type: power, at: [-3, 2, 1]}
     - {id: com011, type: communication, at: [-2, 2, 1], orientation: {z: +y, x: +x}}
-    - {id: cmp017, type: computation, at: [-1, 2, 1]}
-    - {id: ctl019, type: controller, at: [0, 2, 1]}
-    - {id: sol007, type: solar_panel, at: [-4, 3, 1], orientation: {z: -y, x: -x}}
-    - {id: cmp018, type: computation, at: [-1, 3, 1]}
+    - {id: cmp018, type: computation, at: [-1, 2, 1]}
+    - {id: nav019, type: navigation, at: [0, 2, 1]}
+    - {id: sol006, type: solar_panel, at: [-4, 3, 1], orientation: {z: +y, x: +x}}
+    - {id: cmp019, type: computation, at: [-1, 3, 1]}
     - {id: thr008, type: thruster, at: [0, 3, 1], orientation: {z: +y, x: +z}}
-    - {id: sol008, type: solar_panel, at: [-4, 4, 1], orientation: {z: -x, x: -z}}
-    - {id: nav019, type: navigation, at: [-5, 5, 1]}
-    - {id: sol009, type: solar_panel, at: [-4, 5, 1], orientation: {z: +y, x: -z}}
-    - {id: pwr019, type: power, at: [-1, -2, 2]}
-    - {id: nav020, type: navigation, at: [0, -2, 2]}
-    - {id: nav021, type: navigation, at: [-1, -1, 2]}
+    - {id: sol007, type: solar_panel, at: [-4, 4, 1], orientation: {z: -x, x: -z}}
+    - {id: nav020, type: navigation, at: [-5, 5, 1]}
+    - {id: sol008, type: solar_panel, at: [-4, 5, 1], orientation: {z: +y, x: -z}}
+    - {id: pwr018, type: power, at: [-1, -2, 2]}
+    - {id: nav021, type: navigation, at: [0, -2, 2]}
+    - {id: nav022, type: navigation, at: [-1, -1, 2]}
     - {id: ctl020, type: controller, at: [0, -1, 2]}
-    - {id: cmp019, type: computation, at: [1, -1, 2]}
+    - {id: cmp020, type: computation, at: [1, -1, 2]}
     - {id: ctl021, type: controller, at: [2, -1, 2]}
-    - {id: nav022, type: navigation, at: [3, -1, 2]}
-    - {id: nav023, type: navigation, at: [4, -1, 2]}
-    - {id: cmp020, type: computation, at: [-3, 0, 2]}
-    - {id: cmp021, type: computation, at: [-2, 0, 2]}
+    - {id: nav023, type: navigation, at: [3, -1, 2]}
+    - {id: nav024, type: navigation, at: [4, -1, 2]}
+    - {id: cmp021, type: computation, at: [-3, 0, 2]}
+    - {id: ctl022, type: controller, at: [-2, 0, 2]}
     - {id: thr009, type: thruster, at: [-1, 0, 2], orientation: {z: +z, x: +x}}
     - {id: thr010, type: thruster, at: [0, 0, 2], orientation: {z: +z, x: +x}}
     - {id: cmp022, type: computation, at: [1, 0, 2]}
     - {id: cmp023, type: computation, at: [-3, 1, 2]}
-    - {id: cmp024, type: computation, at: [-2, 1, 2]}
-    - {id: nav024, type: navigation, at: [-1, 1, 2]}
-    - {id: ctl022, type: controller, at: [0, 1, 2]}
-    - {id: ctl023, type: controller, at: [1, 1, 2]}
+    - {id: ctl023, type: controller, at: [-2, 1, 2]}
+    - {id: ctl024, type: controller, at: [-1, 1, 2]}
+    - {id: ctl025, type: controller, at: [0, 1, 2]}
+    - {id: pwr019, type: power, at: [1, 1, 2]}
     - {id: com012, type: communication, at: [-3, 2, 2], orientation: {z: +z, x: -x}}
-    - {id: ctl024, type: controller, at: [-2, 2, 2]}
+    - {id: ctl026, type: controller, at: [-2, 2, 2]}
     - {id: thr011, type: thruster, at: [-1, 2, 2], orientation: {z: +y, x: -x}}
-    - {id: ctl025, type: controller, at: [0, 2, 2]}
-    - {id: ctl026, type: controller, at: [-4, 3, 2]}
+    - {id: cmp024, type: computation, at: [0, 2, 2]}
+    - {id: ctl027, type: controller, at: [-4, 3, 2]}
     - {id: pwr020, type: power, at: [2, -1, 3]}
-    - {id: ctl027, type: controller, at: [-2, 0, 3]}
+    - {id: sol009, type: solar_panel, at: [-2, 0, 3], orientation: {z: +x, x: -y}}
     - {id: cmp025, type: computation, at: [-2, 2, 3]}
-  arm: [{cell: nav021, face: +z}, {cell: cmp019, face: +z}]
+  arm: [{cell: nav022, face: +z}, {cell: cmp020, face: +z}]
 expected:
   format: cellsat-config
   version: 1
   catalog: default
   cells:
-    - {id: pwr001, type: power, at: [-1, -4, -4]}
+    - {type: solar_panel, at: [-1, -4, -4], orientation: {z: -z, x: -x}}
     - {id: cmp001, type: computation, at: [-1, -4, -3]}
     - {id: ctl001, type: controller, at: [0, -4, -3]}
     - {type: controller, at: [0, -4, -2]}
@@ -152,10 +152,10 @@ expected:
     - {type: navigation, at: [0, -2, -2]}
     - {type: computation, at: [1, -2, -2]}
     - {type: navigation, at: [0, 1, -2]}
-    - {type: power, at: [-1, -5, -1]}
-    - {type: computation, at: [1, -5, -1]}
+    - {id: pwr001, type: power, at: [-1, -5, -1]}
+    - {type: solar_panel, at: [1, -5, -1], orientation: {z: +x, x: -z}}
     - {type: navigation, at: [-2, -4, -1]}
-    - {type: computation, at: [-1, -4, -1]}
+    - {type: navigation, at: [-1, -4, -1]}
     - {type: thruster, at: [0, -4, -1], orientation: {z: -y, x: -x}}
     - {type: controller, at: [1, -4, -1]}
     - {type: communication, at: [-2, -3, -1], orientation: {z: +y, x: +x}}
@@ -169,11 +169,11 @@ expected:
     - {type: computation, at: [-1, -1, -1]}
     - {type: power, at: [0, -1, -1]}
     - {type: computation, at: [1, -1, -1]}
-    - {type: power, at: [2, -1, -1]}
+    - {type: controller, at: [2, -1, -1]}
     - {type: thruster, at: [-2, 0, -1], orientation: {z: -z, x: +x}}
     - {type: controller, at: [-1, 0, -1]}
     - {type: power, at: [0, 0, -1]}
-    - {type: solar_panel, at: [2, 0, -1], orientation: {z: +z, x: +x}}
+    - {type: computation, at: [2, 0, -1]}
     - {type: computation, at: [0, 1, -1]}
     - {type: navigation, at: [-2, -4, 0]}
     - {type: communication, at: [-1, -4, 0], orientation: {z: -y, x: -z}}
@@ -183,15 +183,15 @@ expected:
     - {type: navigation, at: [-1, -3, 0]}
     - {type: controller, at: [0, -3, 0]}
     - {type: controller, at: [1, -3, 0]}
-    - {type: solar_panel, at: [-2, -2, 0], orientation: {z: -y, x: -z}}
+    - {type: controller, at: [-2, -2, 0]}
     - {type: computation, at: [-1, -2, 0]}
     - {type: navigation, at: [0, -2, 0]}
     - {type: computation, at: [1, -2, 0]}
-    - {type: solar_panel, at: [-3, -1, 0], orientation: {z: -x, x: +y}}
+    - {type: solar_panel, at: [-3, -1, 0], orientation: {z: -x, x: +z}}
     - {type: communication, at: [-2, -1, 0], orientation: {z: +z, x: +y}}
     - {type: computation, at: [-1, -1, 0]}
     - {type: power, at: [0, -1, 0]}
-    - {type: navigation, at: [1, -1, 0]}
+    - {type: computation, at: [1, -1, 0]}
     - {type: thruster, at: [-2, 0, 0], orientation: {z: -x, x: -y}}
     - {type: power, at: [-1, 0, 0]}
     - {type: computation, at: [0, 0, 0]}
@@ -202,28 +202,28 @@ expected:
     - {type: controller, at: [0, 1, 0]}
     - {type: power, at: [1, 1, 0]}
     - {type: navigation, at: [2, 1, 0]}
-    - {type: controller, at: [3, 1, 0]}
+    - {type: computation, at: [3, 1, 0]}
     - {type: solar_panel, at: [-1, 2, 0], orientation: {z: +y, x: -x}}
     - {type: navigation, at: [-1, -4, 1]}
     - {type: power, at: [0, -4, 1]}
     - {type: communication, at: [1, -4, 1], orientation: {z: +z, x: -x}}
-    - {type: navigation, at: [-1, -3, 1]}
+    - {type: controller, at: [-1, -3, 1]}
     - {type: power, at: [0, -3, 1]}
     - {type: navigation, at: [1, -3, 1]}
     - {type: controller, at: [0, -2, 1]}
-    - {type: controller, at: [1, -2, 1]}
+    - {type: power, at: [1, -2, 1]}
     - {type: thruster, at: [2, -2, 1], orientation: {z: -z, x: -y}}
     - {type: controller, at: [0, -1, 1]}
-    - {type: controller, at: [1, -1, 1]}
+    - {type: power, at: [1, -1, 1]}
     - {type: communication, at: [2, -1, 1], orientation: {z: -z, x: +y}}
-    - {type: controller, at: [3, -1, 1]}
+    - {type: navigation, at: [3, -1, 1]}
     - {type: navigation, at: [-3, 0, 1]}
     - {type: navigation, at: [-2, 0, 1]}
     - {type: power, at: [-1, 0, 1]}
     - {type: controller, at: [0, 0, 1]}
     - {type: navigation, at: [1, 0, 1]}
     - {type: power, at: [2, 0, 1]}
-    - {type: thruster, at: [3, 0, 1], orientation: {z: -z, x: +y}}
+    - {type: thruster, at: [3, 0, 1], orientation: {z: +x, x: +z}}
     - {type: communication, at: [-2, 1, 1], orientation: {z: -x, x: -y}}
     - {type: computation, at: [-1, 1, 1]}
     - {type: power, at: [0, 1, 1]}
@@ -244,19 +244,19 @@ expected:
     - {type: thruster, at: [-1, 0, 2], orientation: {z: +z, x: -y}}
     - {type: controller, at: [0, 0, 2]}
     - {type: navigation, at: [1, 0, 2]}
-    - {type: navigation, at: [2, 0, 2]}
+    - {type: controller, at: [2, 0, 2]}
     - {type: controller, at: [3, 0, 2]}
     - {type: communication, at: [-1, 1, 2], orientation: {z: +z, x: +x}}
     - {type: computation, at: [0, 1, 2]}
     - {type: computation, at: [1, 1, 2]}
     - {type: power, at: [2, 1, 2]}
     - {type: controller, at: [-1, 2, 2]}
-    - {type: controller, at: [0, 2, 2]}
+    - {type: navigation, at: [0, 2, 2]}
     - {type: controller, at: [1, 2, 2]}
     - {type: controller, at: [2, 2, 2]}
     - {type: computation, at: [2, 3, 2]}
     - {type: computation, at: [2, 4, 2]}
-    - {type: computation, at: [2, -1, 3]}
+    - {type: controller, at: [2, -1, 3]}
     - {type: power, at: [3, -1, 3]}
     - {type: controller, at: [2, 0, 3]}
     - {type: controller, at: [3, 0, 3]}
@@ -267,7 +267,7 @@ expected:
     - {type: computation, at: [3, -1, 4]}
     - {type: communication, at: [3, 0, 4], orientation: {z: -x, x: +z}}
     - {type: solar_panel, at: [2, 2, 4], orientation: {z: -x, x: -y}}
-    - {type: solar_panel, at: [3, 2, 4], orientation: {z: +x, x: -y}}
+    - {type: solar_panel, at: [3, 2, 4], orientation: {z: +z, x: +y}}
     - {type: thruster, at: [2, -1, 5], orientation: {z: -y, x: -x}}
     - {type: solar_panel, at: [3, -1, 5], orientation: {z: -z, x: +y}}
 placement: free

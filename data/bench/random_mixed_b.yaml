@@ -22,113 +22,113 @@ initial:
     - {id: ctl001, type: controller, at: [0, -1, -3]}
     - {id: cmp001, type: computation, at: [-1, 0, -3]}
     - {id: ctl002, type: controller, at: [0, 0, -3]}
-    - {id: com001, type: communication, at: [1, 0, -3], orientation: {z: -y, x: +x}}
-    - {id: com002, type: communication, at: [-1, 1, -3], orientation: {z: -z, x: +x}}
+    - {id: thr003, type: thruster, at: [1, 0, -3], orientation: {z: -y, x: -z}}
+    - {id: thr004, type: thruster, at: [-1, 1, -3], orientation: {z: -x, x: +y}}
     - {id: pwr004, type: power, at: [0, 1, -3]}
-    - {id: thr003, type: thruster, at: [1, 1, -3], orientation: {z: +y, x: -z}}
-    - {id: thr004, type: thruster, at: [-1, 2, -3], orientation: {z: -z, x: +x}}
-    - {id: pwr005, type: power, at: [0, 2, -3]}
-    - {id: pwr006, type: power, at: [0, 3, -3]}
+    - {id: thr005, type: thruster, at: [1, 1, -3], orientation: {z: +y, x: -z}}
+    - {id: thr006, type: thruster, at: [-1, 2, -3], orientation: {z: -x, x: +y}}
+    - {id: nav006, type: navigation, at: [0, 2, -3]}
+    - {id: pwr005, type: power, at: [0, 3, -3]}
     - {id: sol002, type: solar_panel, at: [0, 4, -3], orientation: {z: -z, x: -x}}
     - {id: ctl003, type: controller, at: [-1, -2, -2]}
-    - {id: pwr007, type: power, at: [0, -2, -2]}
-    - {id: pwr008, type: power, at: [-2, -1, -2]}
+    - {id: pwr006, type: power, at: [0, -2, -2]}
+    - {id: pwr007, type: power, at: [-2, -1, -2]}
     - {id: cmp002, type: computation, at: [-1, -1, -2]}
-    - {id: pwr009, type: power, at: [0, -1, -2]}
+    - {id: pwr008, type: power, at: [0, -1, -2]}
     - {id: ctl004, type: controller, at: [1, -1, -2]}
-    - {id: com003, type: communication, at: [-1, 0, -2], orientation: {z: -x, x: -z}}
-    - {id: nav006, type: navigation, at: [0, 0, -2]}
+    - {id: com001, type: communication, at: [-1, 0, -2], orientation: {z: -x, x: -z}}
+    - {id: nav007, type: navigation, at: [0, 0, -2]}
     - {id: ctl005, type: controller, at: [1, 0, -2]}
-    - {id: pwr010, type: power, at: [2, 0, -2]}
-    - {id: pwr011, type: power, at: [-1, 1, -2]}
-    - {id: ctl006, type: controller, at: [0, 1, -2]}
-    - {id: ctl007, type: controller, at: [1, 1, -2]}
-    - {id: thr005, type: thruster, at: [2, 1, -2], orientation: {z: +x, x: +z}}
-    - {id: com004, type: communication, at: [0, 2, -2], orientation: {z: -x, x: -y}}
-    - {id: com005, type: communication, at: [1, 2, -2], orientation: {z: -z, x: -x}}
-    - {id: ctl008, type: controller, at: [2, 2, -2]}
-    - {id: sol003, type: solar_panel, at: [1, 3, -2], orientation: {z: +x, x: -z}}
-    - {id: pwr012, type: power, at: [-1, -2, -1]}
-    - {id: thr006, type: thruster, at: [0, -2, -1], orientation: {z: -y, x: -z}}
-    - {id: pwr013, type: power, at: [1, -2, -1]}
-    - {id: com006, type: communication, at: [-2, -1, -1], orientation: {z: -y, x: -x}}
-    - {id: nav007, type: navigation, at: [-1, -1, -1]}
-    - {id: ctl009, type: controller, at: [0, -1, -1]}
-    - {id: ctl010, type: controller, at: [1, -1, -1]}
+    - {id: pwr009, type: power, at: [2, 0, -2]}
+    - {id: pwr010, type: power, at: [-1, 1, -2]}
+    - {id: pwr011, type: power, at: [0, 1, -2]}
+    - {id: ctl006, type: controller, at: [1, 1, -2]}
+    - {id: thr007, type: thruster, at: [2, 1, -2], orientation: {z: +x, x: +z}}
+    - {id: com002, type: communication, at: [0, 2, -2], orientation: {z: -x, x: -y}}
+    - {id: pwr012, type: power, at: [1, 2, -2]}
+    - {id: ctl007, type: controller, at: [2, 2, -2]}
+    - {id: sol003, type: solar_panel, at: [1, 3, -2], orientation: {z: +y, x: +z}}
+    - {id: pwr013, type: power, at: [-1, -2, -1]}
+    - {id: thr008, type: thruster, at: [0, -2, -1], orientation: {z: -y, x: -z}}
+    - {id: pwr014, type: power, at: [1, -2, -1]}
+    - {id: com003, type: communication, at: [-2, -1, -1], orientation: {z: -y, x: -x}}
+    - {id: nav008, type: navigation, at: [-1, -1, -1]}
+    - {id: ctl008, type: controller, at: [0, -1, -1]}
+    - {id: ctl009, type: controller, at: [1, -1, -1]}
     - {id: sol004, type: solar_panel, at: [-4, 0, -1], orientation: {z: -y, x: -z}}
-    - {id: pwr014, type: power, at: [-3, 0, -1]}
+    - {id: pwr015, type: power, at: [-3, 0, -1]}
     - {id: cmp003, type: computation, at: [-2, 0, -1]}
-    - {id: ctl011, type: controller, at: [-1, 0, -1]}
-    - {id: pwr015, type: power, at: [0, 0, -1]}
-    - {id: pwr016, type: power, at: [1, 0, -1]}
-    - {id: com007, type: communication, at: [2, 0, -1], orientation: {z: +x, x: +y}}
-    - {id: thr007, type: thruster, at: [-2, 1, -1], orientation: {z: -x, x: +z}}
-    - {id: pwr017, type: power, at: [-1, 1, -1]}
-    - {id: ctl012, type: controller, at: [0, 1, -1]}
-    - {id: ctl013, type: controller, at: [1, 1, -1]}
-    - {id: pwr018, type: power, at: [2, 1, -1]}
-    - {id: ctl014, type: controller, at: [-2, 2, -1]}
-    - {id: ctl015, type: controller, at: [-1, 2, -1]}
-    - {id: thr008, type: thruster, at: [0, 2, -1], orientation: {z: +y, x: -z}}
-    - {id: pwr019, type: power, at: [1, 2, -1]}
-    - {id: ctl016, type: controller, at: [2, 2, -1]}
+    - {id: ctl010, type: controller, at: [-1, 0, -1]}
+    - {id: pwr016, type: power, at: [0, 0, -1]}
+    - {id: pwr017, type: power, at: [1, 0, -1]}
+    - {id: com004, type: communication, at: [2, 0, -1], orientation: {z: +x, x: +y}}
+    - {id: thr009, type: thruster, at: [-2, 1, -1], orientation: {z: -x, x: +z}}
+    - {id: pwr018, type: power, at: [-1, 1, -1]}
+    - {id: ctl011, type: controller, at: [0, 1, -1]}
+    - {id: ctl012, type: controller, at: [1, 1, -1]}
+    - {id: thr010, type: thruster, at: [2, 1, -1], orientation: {z: +x, x: +y}}
+    - {id: ctl013, type: controller, at: [-2, 2, -1]}
+    - {id: pwr019, type: power, at: [-1, 2, -1]}
+    - {id: com005, type: communication, at: [0, 2, -1], orientation: {z: +y, x: +x}}
+    - {id: pwr020, type: power, at: [1, 2, -1]}
+    - {id: ctl014, type: controller, at: [2, 2, -1]}
     - {id: cmp004, type: computation, at: [-3, 3, -1]}
     - {id: sol005, type: solar_panel, at: [-2, 3, -1], orientation: {z: -y, x: +z}}
-    - {id: thr009, type: thruster, at: [1, -3, 0], orientation: {z: -z, x: +x}}
+    - {id: thr011, type: thruster, at: [1, -3, 0], orientation: {z: -z, x: +x}}
     - {id: cmp005, type: computation, at: [2, -3, 0]}
-    - {id: pwr020, type: power, at: [-1, -2, 0]}
-    - {id: cmp006, type: computation, at: [0, -2, 0]}
-    - {id: pwr021, type: power, at: [1, -2, 0]}
-    - {id: ctl017, type: controller, at: [2, -2, 0]}
+    - {id: pwr021, type: power, at: [-1, -2, 0]}
+    - {id: ctl015, type: controller, at: [0, -2, 0]}
+    - {id: nav009, type: navigation, at: [1, -2, 0]}
+    - {id: ctl016, type: controller, at: [2, -2, 0]}
     - {id: sol006, type: solar_panel, at: [-3, -1, 0], orientation: {z: +x, x: -z}}
-    - {id: ctl018, type: controller, at: [-2, -1, 0]}
-    - {id: nav008, type: navigation, at: [-1, -1, 0]}
-    - {id: nav009, type: navigation, at: [0, -1, 0]}
-    - {id: cmp007, type: computation, at: [1, -1, 0]}
-    - {id: sol007, type: solar_panel, at: [2, -1, 0], orientation: {z: +y, x: +z}}
-    - {id: nav010, type: navigation, at: [-3, 0, 0]}
-    - {id: nav011, type: navigation, at: [-1, 0, 0]}
-    - {id: nav012, type: navigation, at: [0, 0, 0]}
-    - {id: cmp008, type: computation, at: [1, 0, 0]}
+    - {id: ctl017, type: controller, at: [-2, -1, 0]}
+    - {id: nav010, type: navigation, at: [-1, -1, 0]}
+    - {id: nav011, type: navigation, at: [0, -1, 0]}
+    - {id: cmp006, type: computation, at: [1, -1, 0]}
+    - {id: pwr022, type: power, at: [2, -1, 0]}
+    - {id: nav012, type: navigation, at: [-3, 0, 0]}
+    - {id: ctl018, type: controller, at: [-1, 0, 0]}
+    - {id: nav013, type: navigation, at: [0, 0, 0]}
+    - {id: cmp007, type: computation, at: [1, 0, 0]}
     - {id: ctl019, type: controller, at: [2, 0, 0]}
-    - {id: nav013, type: navigation, at: [-1, 1, 0]}
-    - {id: pwr022, type: power, at: [0, 1, 0]}
-    - {id: ctl020, type: controller, at: [1, 1, 0]}
+    - {id: ctl020, type: controller, at: [-1, 1, 0]}
+    - {id: pwr023, type: power, at: [0, 1, 0]}
+    - {id: ctl021, type: controller, at: [1, 1, 0]}
     - {id: nav014, type: navigation, at: [2, 1, 0]}
     - {id: nav015, type: navigation, at: [-1, 2, 0]}
     - {id: nav016, type: navigation, at: [0, 2, 0]}
-    - {id: ctl021, type: controller, at: [1, 2, 0]}
-    - {id: pwr023, type: power, at: [2, 2, 0]}
-    - {id: ctl022, type: controller, at: [1, -3, 1]}
-    - {id: com008, type: communication, at: [-2, -2, 1], orientation: {z: -z, x: -y}}
-    - {id: pwr024, type: power, at: [-1, -2, 1]}
-    - {id: ctl023, type: controller, at: [0, -2, 1]}
-    - {id: pwr025, type: power, at: [-2, -1, 1]}
-    - {id: nav017, type: navigation, at: [-1, -1, 1]}
-    - {id: nav018, type: navigation, at: [0, -1, 1]}
-    - {id: nav019, type: navigation, at: [1, -1, 1]}
-    - {id: cmp009, type: computation, at: [-2, 0, 1]}
-    - {id: cmp010, type: computation, at: [-1, 0, 1]}
-    - {id: ctl024, type: controller, at: [0, 0, 1]}
-    - {id: nav020, type: navigation, at: [1, 0, 1]}
-    - {id: thr010, type: thruster, at: [2, 0, 1], orientation: {z: +x, x: +y}}
-    - {id: ctl025, type: controller, at: [-1, 1, 1]}
-    - {id: nav021, type: navigation, at: [0, 1, 1]}
+    - {id: ctl022, type: controller, at: [1, 2, 0]}
+    - {id: pwr024, type: power, at: [2, 2, 0]}
+    - {id: ctl023, type: controller, at: [1, -3, 1]}
+    - {id: com006, type: communication, at: [-2, -2, 1], orientation: {z: -z, x: -y}}
+    - {id: pwr025, type: power, at: [-1, -2, 1]}
+    - {id: ctl024, type: controller, at: [0, -2, 1]}
+    - {id: nav017, type: navigation, at: [-2, -1, 1]}
+    - {id: nav018, type: navigation, at: [-1, -1, 1]}
+    - {id: nav019, type: navigation, at: [0, -1, 1]}
+    - {id: nav020, type: navigation, at: [1, -1, 1]}
+    - {id: cmp008, type: computation, at: [-2, 0, 1]}
+    - {id: cmp009, type: computation, at: [-1, 0, 1]}
+    - {id: nav021, type: navigation, at: [0, 0, 1]}
+    - {id: nav022, type: navigation, at: [1, 0, 1]}
+    - {id: com007, type: communication, at: [2, 0, 1], orientation: {z: -y, x: -x}}
+    - {id: nav023, type: navigation, at: [-1, 1, 1]}
+    - {id: cmp010, type: computation, at: [0, 1, 1]}
     - {id: pwr026, type: power, at: [1, 1, 1]}
-    - {id: ctl026, type: controller, at: [2, 1, 1]}
+    - {id: ctl025, type: controller, at: [2, 1, 1]}
     - {id: cmp011, type: computation, at: [-1, 2, 1]}
-    - {id: com009, type: communication, at: [0, 2, 1], orientation: {z: +z, x: +x}}
-    - {id: thr011, type: thruster, at: [1, 2, 1], orientation: {z: +x, x: +y}}
-    - {id: ctl027, type: controller, at: [-1, 3, 1]}
-    - {id: nav022, type: navigation, at: [0, 3, 1]}
-    - {id: com010, type: communication, at: [1, 3, 1], orientation: {z: +z, x: +x}}
+    - {id: thr012, type: thruster, at: [0, 2, 1], orientation: {z: +z, x: +x}}
+    - {id: com008, type: communication, at: [1, 2, 1], orientation: {z: +x, x: +y}}
+    - {id: ctl026, type: controller, at: [-1, 3, 1]}
+    - {id: sol007, type: solar_panel, at: [0, 3, 1], orientation: {z: +x, x: -z}}
+    - {id: com009, type: communication, at: [1, 3, 1], orientation: {z: +z, x: +x}}
     - {id: sol008, type: solar_panel, at: [1, 4, 1], orientation: {z: +z, x: +x}}
-    - {id: ctl028, type: controller, at: [-1, -1, 2]}
-    - {id: ctl029, type: controller, at: [0, -1, 2]}
-    - {id: nav023, type: navigation, at: [1, -1, 2]}
+    - {id: ctl027, type: controller, at: [-1, -1, 2]}
+    - {id: ctl028, type: controller, at: [0, -1, 2]}
+    - {id: ctl029, type: controller, at: [1, -1, 2]}
     - {id: ctl030, type: controller, at: [-2, 0, 2]}
-    - {id: thr012, type: thruster, at: [-1, 0, 2], orientation: {z: +y, x: +z}}
-    - {id: thr013, type: thruster, at: [0, 0, 2], orientation: {z: +z, x: +x}}
+    - {id: thr013, type: thruster, at: [-1, 0, 2], orientation: {z: +y, x: +z}}
+    - {id: com010, type: communication, at: [0, 0, 2], orientation: {z: +z, x: +x}}
     - {id: com011, type: communication, at: [1, 0, 2], orientation: {z: +z, x: -x}}
     - {id: ctl031, type: controller, at: [2, 0, 2]}
     - {id: pwr027, type: power, at: [0, 1, 2]}
@@ -136,18 +136,18 @@ initial:
     - {id: pwr028, type: power, at: [2, 1, 2]}
     - {id: pwr029, type: power, at: [1, 2, 2]}
     - {id: ctl032, type: controller, at: [0, 1, 3]}
-  arm: [{cell: ctl028, face: +z}, {cell: nav023, face: +z}]
+  arm: [{cell: ctl027, face: +z}, {cell: ctl029, face: +z}]
 expected:
   format: cellsat-config
   version: 1
   catalog: default
   cells:
     - {id: ctl001, type: controller, at: [-2, -2, -3]}
-    - {type: controller, at: [-1, -2, -3]}
+    - {id: nav001, type: navigation, at: [-1, -2, -3]}
     - {id: pwr001, type: power, at: [0, -2, -3]}
     - {type: controller, at: [-2, -1, -3]}
     - {type: thruster, at: [-1, -1, -3], orientation: {z: -z, x: -x}}
-    - {id: nav001, type: navigation, at: [0, -1, -3]}
+    - {type: navigation, at: [0, -1, -3]}
     - {type: communication, at: [-2, 0, -3], orientation: {z: -x, x: -y}}
     - {type: thruster, at: [-1, 0, -3], orientation: {z: +x, x: -z}}
     - {type: navigation, at: [-3, -3, -2]}
@@ -168,7 +168,7 @@ expected:
     - {type: controller, at: [-2, 0, -2]}
     - {type: thruster, at: [-1, 0, -2], orientation: {z: +y, x: -x}}
     - {type: controller, at: [0, 0, -2]}
-    - {type: solar_panel, at: [-6, 1, -2], orientation: {z: -y, x: -x}}
+    - {type: power, at: [-6, 1, -2]}
     - {type: communication, at: [-3, 1, -2], orientation: {z: -z, x: -y}}
     - {type: communication, at: [-2, 1, -2], orientation: {z: +y, x: +z}}
     - {type: power, at: [-3, -3, -1]}
@@ -177,9 +177,9 @@ expected:
     - {type: navigation, at: [-3, -2, -1]}
     - {type: computation, at: [-2, -2, -1]}
     - {type: controller, at: [-1, -2, -1]}
-    - {type: navigation, at: [0, -2, -1]}
-    - {type: computation, at: [1, -2, -1]}
-    - {type: thruster, at: [-5, -1, -1], orientation: {z: -z, x: -x}}
+    - {type: controller, at: [0, -2, -1]}
+    - {type: solar_panel, at: [1, -2, -1], orientation: {z: +x, x: +y}}
+    - {type: thruster, at: [-5, -1, -1], orientation: {z: -y, x: +z}}
     - {type: controller, at: [-4, -1, -1]}
     - {type: power, at: [-3, -1, -1]}
     - {type: power, at: [-2, -1, -1]}
@@ -210,11 +210,11 @@ expected:
     - {type: controller, at: [-3, -2, 0]}
     - {type: power, at: [-2, -2, 0]}
     - {type: navigation, at: [-1, -2, 0]}
-    - {type: thruster, at: [0, -2, 0], orientation: {z: +z, x: +y}}
+    - {type: thruster, at: [0, -2, 0], orientation: {z: +x, x: +z}}
     - {type: power, at: [-6, -1, 0]}
     - {type: navigation, at: [-5, -1, 0]}
-    - {type: navigation, at: [-4, -1, 0]}
-    - {type: power, at: [-3, -1, 0]}
+    - {type: computation, at: [-4, -1, 0]}
+    - {type: navigation, at: [-3, -1, 0]}
     - {type: controller, at: [-2, -1, 0]}
     - {type: navigation, at: [-1, -1, 0]}
     - {type: power, at: [0, -1, 0]}
@@ -232,7 +232,7 @@ expected:
     - {type: thruster, at: [-5, 1, 0], orientation: {z: +z, x: -x}}
     - {type: thruster, at: [-4, 1, 0], orientation: {z: +y, x: +z}}
     - {type: controller, at: [-3, 1, 0]}
-    - {type: navigation, at: [-2, 1, 0]}
+    - {type: controller, at: [-2, 1, 0]}
     - {type: navigation, at: [-4, -3, 1]}
     - {type: controller, at: [-3, -3, 1]}
     - {type: computation, at: [-2, -3, 1]}
@@ -246,7 +246,7 @@ expected:
     - {type: navigation, at: [-2, -1, 1]}
     - {type: navigation, at: [-1, -1, 1]}
     - {type: thruster, at: [0, -1, 1], orientation: {z: +z, x: +x}}
-    - {type: solar_panel, at: [1, -1, 1], orientation: {z: +x, x: +y}}
+    - {type: solar_panel, at: [1, -1, 1], orientation: {z: -x, x: -y}}
     - {type: navigation, at: [-5, 0, 1]}
     - {type: thruster, at: [-4, 0, 1], orientation: {z: +z, x: +x}}
     - {type: thruster, at: [-3, 0, 1], orientation: {z: +z, x: -x}}
@@ -261,13 +261,13 @@ expected:
     - {type: controller, at: [-1, -3, 2]}
     - {type: communication, at: [-2, -2, 2], orientation: {z: +z, x: -x}}
     - {type: thruster, at: [-1, -2, 2], orientation: {z: +z, x: +y}}
-    - {type: solar_panel, at: [0, -2, 2], orientation: {z: -z, x: +y}}
+    - {type: solar_panel, at: [0, -2, 2], orientation: {z: -y, x: +z}}
     - {type: solar_panel, at: [-4, -1, 2], orientation: {z: -z, x: +x}}
     - {type: communication, at: [-2, -1, 2], orientation: {z: +z, x: -y}}
     - {type: communication, at: [-1, -1, 2], orientation: {z: +z, x: -y}}
     - {type: navigation, at: [-2, 0, 2]}
     - {type: communication, at: [-1, 0, 2], orientation: {z: +x, x: -z}}
-    - {type: controller, at: [-2, 1, 2]}
+    - {type: navigation, at: [-2, 1, 2]}
     - {type: controller, at: [-1, 1, 2]}
     - {type: solar_panel, at: [-4, -1, 3], orientation: {z: +z, x: +y}}
 placement: free

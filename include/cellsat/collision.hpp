@@ -19,6 +19,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -83,6 +84,10 @@ class CollisionWorld {
   // The live cells whose shrunk cube or mesh meets a box (centre and axes `pose`, half
   // extents `half`), sorted: the broadphase query every arm check uses.
   std::vector<WorldCell> cells_meeting_box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const;
+  // The other live cells whose cube or mesh meets the functional mesh of `cell`, sorted;
+  // empty when it has none or is not live. Shrunk cubes of a lattice never meet, so in a
+  // body at rest a hit is a functional part reaching into another cell's (resting_overlap).
+  std::vector<WorldCell> cells_meeting_mesh(WorldCell cell) const;
   // The least distance from that box to any live cell (cube or mesh), +inf when empty.
   double distance_to_box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half, WorldCell* nearest = nullptr) const;
 
@@ -92,6 +97,15 @@ class CollisionWorld {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// Two cells of `body` whose collision geometry meets where they rest: a functional mesh
+// reaching into another cell's mesh or cube (two parts sharing one empty position, a
+// nozzle and an antenna say). The first pair in cell order (lower index first), or nullopt.
+// Such a body cannot be: neither cell could leave its place without its sweep meeting the
+// other, so the planner calls a problem with one invalid (docs/collision.md).
+std::optional<std::pair<CellIndex, CellIndex>> resting_overlap(const Configuration& body);
+// What a user reads about such a pair: both cells (id or type, position), what meets, and why it matters.
+std::string resting_overlap_message(const Configuration& body, std::pair<CellIndex, CellIndex> cells);
 
 // A carried cell: its pose in the frame of the moving end E (a single payload held by its
 // grip face has its centre at (0, 0, 0.5)), its functional mesh if any, its id.

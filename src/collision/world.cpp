@@ -214,7 +214,60 @@ bool nearest(FclObject* a, FclObject* b, void* data, double& dist) {
   return d->best <= 0;
 }
 
+// The query is a world cell's own mesh object: its own objects are skipped.
+struct MeshHitData {
+  WorldCell self = kNoWorldCell;
+  fcl::CollisionRequestd request = collision_request();
+  std::vector<WorldCell> hits;
+};
+
+bool mesh_hit(FclObject* a, FclObject* b, void* data) {
+  auto* d = static_cast<MeshHitData*>(data);
+  const WorldCell ca = untag(a), cb = untag(b);
+  const WorldCell other = ca == d->self ? cb : ca;
+  if (other == d->self || other == kNoWorldCell) return false;
+  fcl::CollisionResultd result;
+  if (fcl::collide(a, b, d->request, result) > 0) d->hits.push_back(other);
+  return false;  // all of them
+}
+
 }  // namespace
+
+std::vector<WorldCell> CollisionWorld::cells_meeting_mesh(WorldCell cell) const {
+  if (!live(cell)) return {};
+  const Impl::Entry& e = impl_->cells[cell];
+  if (!e.mesh_object) return {};
+  MeshHitData d;
+  d.self = cell;
+  impl_->manager->collide(e.mesh_object.get(), &d, mesh_hit);
+  std::sort(d.hits.begin(), d.hits.end());
+  d.hits.erase(std::unique(d.hits.begin(), d.hits.end()), d.hits.end());
+  return d.hits;
+}
+
+std::optional<std::pair<CellIndex, CellIndex>> resting_overlap(const Configuration& body) {
+  const CollisionWorld world(body);
+  std::optional<std::pair<CellIndex, CellIndex>> first;
+  for (CellIndex i = 0; i < body.size(); ++i)
+    for (WorldCell j : world.cells_meeting_mesh(i)) {
+      const std::pair<CellIndex, CellIndex> p{std::min<CellIndex>(i, j), std::max<CellIndex>(i, j)};
+      if (!first || p < *first) first = p;
+    }
+  return first;
+}
+
+std::string resting_overlap_message(const Configuration& body, std::pair<CellIndex, CellIndex> cells) {
+  const auto name = [&](CellIndex i) {
+    const Cell& c = body.cell(i);
+    const std::string where = body.type_of(i).name + " at " + to_string(c.at);
+    return c.id.empty() ? "the " + where : "'" + c.id + "' (" + where + ")";
+  };
+  const bool both = body.type_of(cells.first).mesh_geometry && body.type_of(cells.second).mesh_geometry;
+  return std::string(both ? "the functional parts of " : "the functional part of one of ") + name(cells.first) +
+         " and " + name(cells.second) + " meet where the cells rest" +
+         (both ? " (both reach into one empty position)" : "") +
+         ": neither cell could leave its place without meeting the other";
+}
 
 std::vector<WorldCell> CollisionWorld::cells_meeting_box(const Eigen::Isometry3d& pose,
                                                          const Eigen::Vector3d& half) const {

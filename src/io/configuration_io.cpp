@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cellsat/collision.hpp"
 #include "yaml_reader.hpp"
 
 namespace cellsat::io {
@@ -247,6 +248,10 @@ ConfigRead read_configuration(const Source& src, const YAML::Node& root, bool in
 
     if (std::optional<ConfigDefect> d = r.config.validate(initial)) report(src, r, *d);
     if (r.config.arm) check_arm_reach(src, r);
+    // After the lattice rules, the geometry: functional meshes that meet at rest (marked at
+    // the later cell of the pair).
+    if (const auto o = resting_overlap(r.config))
+      fail(src, r.marks.cells.at(o->second).cell, resting_overlap_message(r.config, *o));
     return r;
   } catch (const YAML::Exception& e) {
     throw ReadError{diagnostic_at(src.file, e.mark, e.msg)};

@@ -28,12 +28,16 @@ std::vector<Vec3i> random_shape(std::mt19937_64& rng, std::size_t n) {
 
 namespace {
 
-std::vector<Rotation> free_orientations(const CellType& t, Vec3i at, const std::set<Vec3i>& shape) {
+// The orientations of t at `at` whose functional faces face neither a cell of `shape` nor a
+// position in `claimed` (one another functional face faces): functional parts reach into
+// the position they face, and two in one position can meet (collision.hpp: resting_overlap).
+std::vector<Rotation> free_orientations(const CellType& t, Vec3i at, const std::set<Vec3i>& shape,
+                                        const std::set<Vec3i>& claimed) {
   std::vector<Rotation> out;
   for (const Rotation& r : Rotation::all()) {
     bool ok = true;
     for (Dir d : kDirs)
-      if (!t.has_interface(r.inverse().apply(d)) && shape.count(step(at, d))) ok = false;
+      if (!t.has_interface(r.inverse().apply(d)) && (shape.count(step(at, d)) || claimed.count(step(at, d)))) ok = false;
     if (ok) out.push_back(r);
   }
   return out;
@@ -52,13 +56,16 @@ bool dress(std::mt19937_64& rng, const std::vector<Vec3i>& shape, std::vector<Ty
   for (std::size_t i = 0; i < shape.size(); ++i) free_slots[i] = i;
   std::shuffle(free_slots.begin(), free_slots.end(), rng);
   out.assign(shape.size(), Cell{});
+  std::set<Vec3i> claimed;  // positions a functional face faces
   for (TypeIndex t : types) {
     bool placed = false;
     for (std::size_t k = 0; k < free_slots.size(); ++k) {
       const std::size_t s = free_slots[k];
-      auto rots = free_orientations(cat.type(t), shape[s], occupied);
+      auto rots = free_orientations(cat.type(t), shape[s], occupied, claimed);
       if (rots.empty()) continue;
       out[s] = Cell{"", t, shape[s], rots[std::uniform_int_distribution<std::size_t>(0, rots.size() - 1)(rng)]};
+      for (Dir d : kDirs)
+        if (!cat.type(t).has_interface(out[s].orientation.inverse().apply(d))) claimed.insert(step(shape[s], d));
       free_slots.erase(free_slots.begin() + static_cast<std::ptrdiff_t>(k));
       placed = true;
       break;

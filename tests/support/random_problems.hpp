@@ -17,7 +17,8 @@ namespace random_problems {
 // A connected random shape of n cells grown from the origin by face steps.
 std::vector<cellsat::Vec3i> random_shape(std::mt19937_64& rng, std::size_t n);
 // Assigns the types to the shape (specialized first, each where its functional faces face
-// out of it); false when some specialized type finds no place.
+// out of it, and no two functional faces face one position, so that no functional parts
+// meet at rest); false when some specialized type finds no place.
 bool dress(std::mt19937_64& rng, const std::vector<cellsat::Vec3i>& shape, std::vector<cellsat::TypeIndex> types,
            std::vector<cellsat::Cell>& out);
 // A random problem of n cells: two random connected bodies of one type multiset (with
