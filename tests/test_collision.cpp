@@ -806,7 +806,6 @@ TEST(Collision, ClearanceSkipsSeparateAndDock) {
   EXPECT_EQ(cl.what, "link 4 to cell 'b2'");
 }
 
-
 // ---- functional parts that meet at rest -----------------------------------------------
 
 // An antenna pointing -y and a nozzle pointing -z reach into one empty position, [0, -1, 0]

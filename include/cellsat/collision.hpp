@@ -104,7 +104,8 @@ class CollisionWorld {
 // Such a body cannot be: neither cell could leave its place without its sweep meeting the
 // other, so the planner calls a problem with one invalid (docs/collision.md).
 std::optional<std::pair<CellIndex, CellIndex>> resting_overlap(const Configuration& body);
-// What a user reads about such a pair: both cells (id or type, position), what meets, and why it matters.
+// What a user reads about such a pair: both cells (id or type, position), what meets, and
+// why it matters.
 std::string resting_overlap_message(const Configuration& body, std::pair<CellIndex, CellIndex> cells);
 
 // A carried cell: its pose in the frame of the moving end E (a single payload held by its

@@ -262,11 +262,15 @@ std::string resting_overlap_message(const Configuration& body, std::pair<CellInd
     const std::string where = body.type_of(i).name + " at " + to_string(c.at);
     return c.id.empty() ? "the " + where : "'" + c.id + "' (" + where + ")";
   };
-  const bool both = body.type_of(cells.first).mesh_geometry && body.type_of(cells.second).mesh_geometry;
-  return std::string(both ? "the functional parts of " : "the functional part of one of ") + name(cells.first) +
-         " and " + name(cells.second) + " meet where the cells rest" +
-         (both ? " (both reach into one empty position)" : "") +
-         ": neither cell could leave its place without meeting the other";
+  const auto [a, b] = cells;
+  const std::string why = ": neither cell could leave its place without meeting the other";
+  if (body.type_of(a).mesh_geometry && body.type_of(b).mesh_geometry)
+    return "the functional parts of " + name(a) + " and " + name(b) +
+           " meet where the cells rest (both reach into one empty position)" + why;
+  // A mesh that reaches another cell's cube (not possible with the default catalog's meshes).
+  const bool a_reaches = static_cast<bool>(body.type_of(a).mesh_geometry);
+  return "the functional part of " + name(a_reaches ? a : b) + " meets " + name(a_reaches ? b : a) +
+         " where the cells rest" + why;
 }
 
 std::vector<WorldCell> CollisionWorld::cells_meeting_box(const Eigen::Isometry3d& pose,

@@ -443,9 +443,10 @@ class Planner {
     if (auto d = p_.expected.validate(false)) return "expected configuration: " + d->message;
     if (auto d = validate(p_)) return d->message;
     if (!p_.initial.arm) return "the initial configuration has no arm sites";
-    if (const auto o = resting_overlap(p_.initial)) return "initial configuration: " + resting_overlap_message(p_.initial, *o);
-    if (const auto o = resting_overlap(p_.expected))
-      return "expected configuration: " + resting_overlap_message(p_.expected, *o);
+    for (const auto& [side, body] : {std::pair<const char*, const Configuration*>{"initial", &p_.initial},
+                                     std::pair<const char*, const Configuration*>{"expected", &p_.expected}})
+      if (const auto o = resting_overlap(*body))
+        return std::string(side) + " configuration: " + resting_overlap_message(*body, *o);
     return std::nullopt;
   }
 };

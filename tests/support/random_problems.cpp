@@ -37,7 +37,8 @@ std::vector<Rotation> free_orientations(const CellType& t, Vec3i at, const std::
   for (const Rotation& r : Rotation::all()) {
     bool ok = true;
     for (Dir d : kDirs)
-      if (!t.has_interface(r.inverse().apply(d)) && (shape.count(step(at, d)) || claimed.count(step(at, d)))) ok = false;
+      if (!t.has_interface(r.inverse().apply(d)) && (shape.count(step(at, d)) || claimed.count(step(at, d))))
+        ok = false;
     if (ok) out.push_back(r);
   }
   return out;
