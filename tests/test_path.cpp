@@ -63,6 +63,15 @@ struct Figures {
   double search_ms = 0;
 } figures;
 
+// Every free site of the body, in the order of `cells` and faces.
+std::vector<Site> free_sites(const MotionOracle& o, const std::vector<Cell>& cells) {
+  std::vector<Site> out;
+  for (const Cell& cell : cells)
+    for (Dir d : kDirs)
+      if (o.free_site(Site{cell.id, d})) out.push_back(Site{cell.id, d});
+  return out;
+}
+
 // The start state: docked at both sites in the first docking posture.
 DockedState start_state(const MotionOracle& o, const Site& a, const Site& b) {
   DockedState s;
@@ -345,6 +354,114 @@ TEST(Path, CrawlRouteHasTheFewestMotions) {
   }
 }
 
+// hops_to is a lower bound on crawls (the search's heuristic rests on it): on random
+// bodies, from random docked starts, every crawl route found to a random goal has at least
+// min(hops) crawls, and breadth first over the oracle finds no route at all where hops says
+// no chain of reach-table links leads to the goal.
+TEST(Path, HopsAreALowerBoundOnCrawls) {
+  std::mt19937_64 rng(test_args::seed(0x40b5ull));
+  const int cases = test_args::cases(12);
+  int routes = 0, cut_off = 0;
+  for (int c = 0; c < cases; ++c) {
+    const std::vector<Cell> cells = c % 3 == 0 ? block(5, 1) : c % 3 == 1 ? ell(4, 4) : block(3, 2, 2);
+    MotionOracle o(make_body(cells), {}, {}, rng());
+    const std::vector<Site> free = free_sites(o, cells);
+    const Site a = free[rng() % free.size()];
+    const auto partners = o.crawl_targets(a, a);
+    ASSERT_FALSE(partners.empty());
+    const Site b = partners[rng() % partners.size()];
+    const auto q = o.docked_posture(a, b);
+    if (!q) continue;
+    const DockedState s{{a, b}, *q};
+    const Site goal = free[rng() % free.size()];
+    const std::vector<int> hops = o.hops_to({goal});
+    EXPECT_EQ(hops[static_cast<std::size_t>(o.site_index(goal))], 0);
+    const int ha = hops[static_cast<std::size_t>(o.site_index(a))], hb = hops[static_cast<std::size_t>(o.site_index(b))];
+    const Route r = plan_crawl(o, s, {goal});
+    if (ha < 0 && hb < 0) {
+      ++cut_off;
+      EXPECT_FALSE(r) << "case " << c;
+      EXPECT_FALSE(shorter_route_exists(o, s, {goal}, 5)) << "case " << c;
+      continue;
+    }
+    const int least = ha < 0 ? hb : hb < 0 ? ha : std::min(ha, hb);
+    if (!r) continue;
+    ++routes;
+    EXPECT_GE(static_cast<int>(r.steps.size()), least) << "case " << c << ": " << to_string(a) << ", " << to_string(b)
+                                                       << " to " << to_string(goal);
+  }
+  EXPECT_GT(routes, 0);
+  std::cout << "[ path     ] hops bound " << routes << " routes, " << cut_off << " starts with no chain to the goal\n";
+}
+
+// A crawl whose dock failed whatever the start (no docking solution, or every one's dock
+// line unreachable or meeting the body) is refused from other starts without an evaluation.
+// The refusal must be exact: brute force evaluates each refused crawl again in a fresh
+// oracle, from the start it was refused at, and it fails there too.
+TEST(Path, DockFailuresAreRefusedFromEveryStart) {
+  const std::vector<Cell> cells = block(4, 3);
+  MotionOracle o(make_body(cells), {}, {}, 7);
+  const std::vector<Site> free = free_sites(o, cells);
+  std::size_t refused = 0, checked = 0;
+  for (const Site& a : free)
+    for (const Site& b : o.crawl_targets(a, a)) {
+      const auto q = o.docked_posture(a, b);
+      if (!q) continue;
+      for (const Site& t : o.crawl_targets(a, b)) {
+        const std::size_t before = o.stats().dock_rejections;
+        const StepOutcome& out = o.crawl(a, b, t, *q);
+        if (o.stats().dock_rejections == before) continue;
+        ++refused;
+        ASSERT_FALSE(out);
+        MotionOracle fresh(make_body(cells), {}, {}, 7);
+        const StepOutcome& again = fresh.crawl(a, b, t, *q);
+        ++checked;
+        // It fails in its dock, or earlier (backing out of b, which that start decides).
+        EXPECT_FALSE(again) << to_string(a) << " " << to_string(b) << " -> " << to_string(t);
+        EXPECT_EQ(again.failure, PathFailure::motion) << again.reason;
+        if (checked >= 20) break;
+      }
+      if (checked >= 20) break;
+    }
+  EXPECT_GT(refused, 0u);
+  std::cout << "[ path     ] dock refusals: " << refused << " (" << checked << " checked against a fresh evaluation)\n";
+}
+
+// landing_docks_from is exact where it says no: every carry it rules out (base, grip,
+// landing) fails when evaluated, from each docking posture at the grip. It is what lets
+// plan_carry refuse a landing (PathFailure::no_landing) without spending an evaluation.
+TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
+  const std::vector<Cell> cells = block(4, 3);
+  MotionOracle o(make_body(cells), {}, {}, 11);
+  const Configuration& body = o.body();
+  const std::string held = "c21";  // the middle of the far row: the body holds without it
+  std::vector<Site> free;
+  for (const Cell& cell : cells)
+    for (Dir d : kDirs)
+      if (cell.id != held && o.free_site(Site{cell.id, d})) free.push_back(Site{cell.id, d});
+  const Rotation turn = body.cell(body.find(held)).orientation;
+  std::size_t ruled_out = 0, allowed = 0;
+  for (const Vec3i at : {Vec3i{1, 1, 1}, Vec3i{0, 0, 1}, Vec3i{2, 0, -1}, Vec3i{4, 1, 0}}) {
+    for (const Site& base : free)
+      for (Dir g : kDirs) {
+        const Site grip{held, g};
+        if (!o.free_site(grip) || !o.reach().reachable(body.cell(body.find(base.cell)).at, base.face,
+                                                        body.cell(body.find(held)).at, g))
+          continue;
+        const bool docks = o.landing_docks_from(base, grip, {}, at, turn);
+        (docks ? allowed : ruled_out)++;
+        if (docks || ruled_out > 12) continue;
+        const auto q = o.docked_posture(base, grip);
+        if (!q) continue;
+        const StepOutcome& out = o.carry(base, grip, at, turn, *q);
+        EXPECT_FALSE(out) << to_string(base) << " grip " << to_string(grip) << " to " << to_string(at);
+      }
+  }
+  EXPECT_GT(ruled_out, 0u);
+  EXPECT_GT(allowed, 0u);
+  std::cout << "[ path     ] landing checks: " << ruled_out << " ruled out, " << allowed << " allowed\n";
+}
+
 TEST(Path, BudgetAndStopAreHonoured) {
   const std::vector<Cell> cells = block(4, 4);
   MotionOracle o(make_body(cells));
@@ -439,10 +556,7 @@ TEST(Path, FirstFreeSearchRefinesToTheFreestSteps) {
     const Configuration body = make_body(cells);
     const std::uint64_t seed = rng();
     MotionOracle fast(body, {}, first_free, seed), full(body, {}, {}, seed);
-    std::vector<Site> free;
-    for (const Cell& cell : cells)
-      for (Dir d : kDirs)
-        if (fast.free_site(Site{cell.id, d})) free.push_back(Site{cell.id, d});
+    const std::vector<Site> free = free_sites(fast, cells);
     const Site a = free[rng() % free.size()];
     const auto targets = fast.crawl_targets(a, a);
     if (targets.empty()) continue;
@@ -673,10 +787,7 @@ TEST(Path, RandomBodiesCrawlsVerifyOrFailWithAReason) {
     const Configuration body = make_body(cells);
     MotionOracle o(body, {}, {}, rng());
     // Every free site, in a fixed order.
-    std::vector<Site> free;
-    for (const Cell& cell : cells)
-      for (Dir d : kDirs)
-        if (o.free_site(Site{cell.id, d})) free.push_back(Site{cell.id, d});
+    const std::vector<Site> free = free_sites(o, cells);
     // A random docked start: a free site and a reachable free partner with a posture.
     DockedState s;
     for (int tries = 0; tries < 100; ++tries) {

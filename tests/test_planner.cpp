@@ -189,6 +189,8 @@ TEST(Planner, DeadlineIsHonoured) {
   EXPECT_EQ(r.status, PlanStatus::time_limit);
   EXPECT_FALSE(r.plan);
   EXPECT_NE(r.message.find("time limit"), std::string::npos) << r.message;
+  // The limit reads as the user gave it, not as "0.000000".
+  EXPECT_NE(r.message.find("the time limit of 1e-09 s passed"), std::string::npos) << r.message;
 }
 
 // The property that matters: a plan is returned only as one the verifier, replaying it

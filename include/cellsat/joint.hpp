@@ -199,6 +199,8 @@ enum class MotionFailure : std::uint8_t {
   dock_discontinuous,
   scorer_failed,           // the scorer threw
   collision,               // every candidate meets the body or the arm itself (checked motions)
+  dock_collision,          // every docking solution at `to` meets the body in its dock phase
+                           // (checked motions; like no_target_ik and dock_*, whatever the start)
   internal,                // e.g. out of memory
 };
 std::string_view to_string(MotionFailure f);
@@ -313,5 +315,22 @@ struct CheckedMotionResult {
 CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMotionRequest& request,
                                              const MotionScene& scene, const JointPlanOptions& options = {},
                                              std::uint64_t seed = 0);
+
+// Whether a carry can dock at its landing from its base at all, whatever posture it
+// starts in: some docking solution at `to` (any of the four keys) has a reachable,
+// continuous dock line that clears the scene with the carried cells at their landed
+// poses. The dock phase plan_checked_step_motion plans is one of these lines (the start
+// only orders them and fixes the key), so false means every carry from that base to that
+// landing fails there; plan_carry asks before it spends any motion evaluation
+// (PathFailure::no_landing). An internal error answers true (an evaluation then reports it).
+struct LandingRequest {
+  Vec3i base_cell;
+  Dir base_face = Dir::pz;
+  Vec3i to_cell;  // the held cell, landed
+  Dir to_face = Dir::pz;  // the grip face, landed
+  std::vector<Eigen::Isometry3d> payload_landed;  // the carried cells' world poses after landing
+};
+bool landing_docks(const ArmModel& arm, const LandingRequest& request, const MotionScene& scene,
+                   const JointPlanOptions& options = {});
 
 }  // namespace cellsat

@@ -48,6 +48,8 @@ enum class PathFailure : std::uint8_t {
   invalid_request,  // a site not in the body, not docked, not free; a bad cell or landing
   not_reachable,    // the reach table rules the step out (no evaluation spent)
   body_breaks,      // carrying: the body falls apart without the cell, or after landing
+  no_landing,       // carrying: from no base can the arm set the cell down at its landing
+                    // (every docking posture there meets the body), in the body as it stands
   motion,           // the joint layer found no collision-free motion (see motion_failure)
   posture,          // the posture cannot be re-expressed from the other end
   unreachable,      // search: every docked state it can reach was tried; no route
@@ -72,6 +74,8 @@ struct OracleStats {
   std::size_t evaluations = 0;        // calls of plan_checked_step_motion
   std::size_t cache_hits = 0;         // queries answered from the cache
   std::size_t reach_rejections = 0;   // queries the reach table (or a cheap check) answered
+  std::size_t dock_rejections = 0;    // crawls refused because their dock failed from another start
+  std::size_t landing_checks = 0;     // landing_docks_from answers computed (not cached)
 };
 
 // Crawl targets per end MotionOracle::can_crawl tries before it calls an arm boxed in.
@@ -115,6 +119,17 @@ class MotionOracle {
   // table allows from `base`, not `from` itself and not facing the base end, in the
   // table's order.
   std::vector<Site> crawl_targets(const Site& base, const Site& from) const;
+
+  // A lower bound on crawls, for every site of the body (index: cell index × 6 + face): the
+  // fewest hops from it to one of `goals` in the graph of the body's free sites, two sites
+  // linked when the reach table lets an end docked at one reach the other (either way).
+  // Each crawl moves one end to a site the other end reaches, so an arm docked at sites
+  // a and b needs at least min(hops[a], hops[b]) crawls before an end is on a goal. -1: no
+  // chain of such links leads to a goal, so no crawls do. No motion is evaluated; the graph
+  // is built once per oracle (docs/path-planning.md, "Heuristic").
+  std::vector<int> hops_to(const std::vector<Site>& goals) const;
+  // The index hops_to uses for `s`; -1 when s.cell is not in the body.
+  int site_index(const Site& s) const;
 
   // The docking posture at `other` seen from `base`, nearest to `near`: the first of
   // dock_choices. nullopt when there is none.
@@ -161,6 +176,13 @@ class MotionOracle {
                                  const Rotation& orientation, const Joints& start);
   const JointPlanOptions& joint_options() const { return options_; }
 
+  // Whether a carry (or group carry: `cells` as for carry_group, empty for the grip's own
+  // cell) from `base` to `at` in `orientation` can dock there at all, whatever posture it
+  // starts in (joint.hpp: landing_docks, against the body without the carried cells).
+  // False means every such carry fails in its dock phase. Cached; no motion evaluation.
+  bool landing_docks_from(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,
+                          const Rotation& orientation);
+
   // `step` (a crawl, carry or group carry this oracle's body allows, from posture `start`)
   // evaluated again from scratch with the candidate pick `pick`: the same edge key, seed and
   // candidates as crawl(), carry() or carry_group() would use, so the same end posture. A
@@ -187,6 +209,14 @@ class MotionOracle {
   std::map<std::string, StepOutcome> cache_;
   OracleStats stats_;
   std::map<std::string, std::size_t> stuck_on_;
+  // Crawls whose dock failed whatever the start (no docking solution, or each one's dock line
+  // unreachable or meeting the body), by base and target site: a crawl there from any other
+  // start posture fails the same way, so it is answered without an evaluation.
+  std::map<std::string, StepOutcome> dock_fails_;
+  std::map<std::string, bool> docks_;  // landing_docks_from, by carry key (start zero)
+  // hops_to's graph, built on first use: for each site index, the free sites linked to it.
+  mutable std::vector<std::vector<int>> site_links_;
+  mutable bool site_links_built_ = false;
 };
 
 // ---- searches --------------------------------------------------------------------------

@@ -22,6 +22,19 @@ CheckedMotionResult checked_fail(MotionFailure f, std::string reason) {
   return r;
 }
 
+// The carried cells of a sweep: the scene's ids and meshes, placed in E's frame.
+std::vector<CarriedCell> carried(const MotionScene& scene, const Payload& in_end) {
+  std::vector<CarriedCell> out;
+  for (std::size_t i = 0; i < in_end.size(); ++i) {
+    CarriedCell c;
+    c.id = i < scene.load_ids.size() ? scene.load_ids[i] : "carried " + std::to_string(i);
+    c.in_end = in_end[i];
+    if (i < scene.load_meshes.size()) c.mesh = scene.load_meshes[i];
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
 }  // namespace
 
 CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMotionRequest& req,
@@ -38,14 +51,7 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
     m.from_cell = scene.from_cell;
     m.to_cell = scene.to_cell;
     if (!req.payload_world.empty()) {
-      const Payload in_end = payload_in_end(m.base_frame * forward_end(arm, req.start), req.payload_world);
-      for (std::size_t i = 0; i < in_end.size(); ++i) {
-        CarriedCell c;
-        c.id = i < scene.load_ids.size() ? scene.load_ids[i] : "carried " + std::to_string(i);
-        c.in_end = in_end[i];
-        if (i < scene.load_meshes.size()) c.mesh = scene.load_meshes[i];
-        m.load.push_back(std::move(c));
-      }
+      m.load = carried(scene, payload_in_end(m.base_frame * forward_end(arm, req.start), req.payload_world));
     }
     // A sweep of some rows alone, with explicit phases (the filters of the docking cells).
     const auto sweep_rows = [&](const JointTrajectory& rows, MotionPhases phases) {
@@ -176,6 +182,33 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
     return checked_fail(MotionFailure::internal, std::string("joint planning failed: ") + e.what());
   } catch (...) {
     return checked_fail(MotionFailure::internal, "joint planning failed with an unknown error");
+  }
+}
+
+bool landing_docks(const ArmModel& arm, const LandingRequest& req, const MotionScene& scene,
+                   const JointPlanOptions& options) {
+  try {
+    if (!scene.world || (!scene.load_ids.empty() && scene.load_ids.size() != req.payload_landed.size())) return true;
+    const Eigen::Isometry3d B = site_frame(req.base_cell, req.base_face);
+    const RelativeSite to = relative_site(req.base_cell, req.base_face, req.to_cell, req.to_face);
+    ArmMotion m;
+    m.arm = &arm;
+    m.base_frame = B;
+    m.base_cell = scene.base_cell;
+    m.from_cell = scene.from_cell;
+    m.to_cell = scene.to_cell;
+    m.phases = MotionPhases{0, 0};  // all dock phase, as plan_checked_step_motion sweeps it
+    for (const DockChoice& ch : dock_choices(arm, to, kAnyKey, Joints::Zero())) {
+      const Payload in_end = payload_in_end(B * dock_pose(to, ch.key), req.payload_landed);
+      const std::optional<JointTrajectory> rows = joint_detail::dock_line(arm, to, ch.key, ch.q, in_end, options);
+      if (!rows) continue;
+      m.load = carried(scene, in_end);
+      m.rows = &*rows;
+      if (!check_sweep(*scene.world, m).contact) return true;
+    }
+    return false;
+  } catch (...) {
+    return true;
   }
 }
 

@@ -25,6 +25,12 @@ void corners(const ArmModel& arm, const Joints& q, const std::vector<Eigen::Vect
              std::vector<Eigen::Vector3d>& out);
 double travel(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b);
 
+// The dock line of the docking solution `docked` (key `key`) at `to`, flown in (rows
+// from the approach point to docked), as plan_motion builds it; nullopt when IK cannot
+// follow the straight line (unreachable or discontinuous).
+std::optional<JointTrajectory> dock_line(const ArmModel& arm, const RelativeSite& to, int key, const Joints& docked,
+                                         const Payload& payload_in_end, const JointPlanOptions& opt);
+
 inline double max_abs(const Joints& v) { return v.cwiseAbs().maxCoeff(); }
 
 }  // namespace cellsat::joint_detail

@@ -25,6 +25,7 @@ std::string_view to_string(MotionFailure f) {
     case MotionFailure::dock_discontinuous: return "dock discontinuous";
     case MotionFailure::scorer_failed: return "scorer failed";
     case MotionFailure::collision: return "collision";
+    case MotionFailure::dock_collision: return "dock collision";
     case MotionFailure::internal: return "internal";
   }
   return "unknown";
@@ -336,6 +337,17 @@ MotionCandidate assemble(const ArmModel& arm, const Straight& sep, const Straigh
   return c;
 }
 
+// A dock phase's rows in the order the arm flies them: from the approach point in to the
+// docked posture (straight_phase builds them outward from the docked end).
+JointTrajectory flown(const Straight& phase) {
+  JointTrajectory out;
+  for (std::size_t i = phase.tau.size(); i-- > 0;) {
+    out.t.push_back(phase.duration * (1.0 - phase.tau[i]));
+    out.q.push_back(phase.q[i]);
+  }
+  return out;
+}
+
 MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, const JointPlanOptions& opt,
                               std::mt19937_64& rng) {
   if (auto why = check_options(arm, opt)) return fail(MotionFailure::invalid_request, *why);
@@ -378,12 +390,7 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
   for (const DockChoice& ch : choices) {
     StraightOutcome d = straight_phase(arm, dock_pose(req.to, ch.key), n_to, ch.q, pc, opt);
     if (d.error == LineError::none && opt.dock_contact) {
-      JointTrajectory flown;
-      for (std::size_t i = d.phase.tau.size(); i-- > 0;) {
-        flown.t.push_back(d.phase.duration * (1.0 - d.phase.tau[i]));
-        flown.q.push_back(d.phase.q[i]);
-      }
-      if (auto contact = opt.dock_contact(flown)) {
+      if (auto contact = opt.dock_contact(flown(d.phase))) {
         if (dock_contact.empty()) dock_contact = *contact;
         continue;
       }
@@ -404,7 +411,7 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
   }
   if (!target) {
     if (!dock_contact.empty())
-      return fail(MotionFailure::collision, "the dock phase meets the body for every one of the " +
+      return fail(MotionFailure::dock_collision, "the dock phase meets the body for every one of the " +
                                                 std::to_string(choices.size()) +
                                                 " docking solutions at to " + site_text(req.to) +
                                                 " whose dock line is reachable; the nearest: " + dock_contact);
@@ -470,6 +477,15 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
 }
 
 }  // namespace
+
+std::optional<JointTrajectory> joint_detail::dock_line(const ArmModel& arm, const RelativeSite& to, int key,
+                                                       const Joints& docked, const Payload& payload_in_end,
+                                                       const JointPlanOptions& opt) {
+  const StraightOutcome d = straight_phase(arm, dock_pose(to, key), unit(to.face).cast(), docked,
+                                           joint_detail::payload_corners(payload_in_end), opt);
+  if (d.error != LineError::none) return std::nullopt;
+  return flown(d.phase);
+}
 
 Joints transfer_at(const MotionCandidate& c, double t) {
   if (c.waypoints.empty()) return c.rows.q.empty() ? Joints::Zero() : c.rows.q.front();

@@ -18,6 +18,7 @@ std::string_view to_string(PathFailure f) {
     case PathFailure::invalid_request: return "invalid request";
     case PathFailure::not_reachable: return "not reachable";
     case PathFailure::body_breaks: return "body breaks";
+    case PathFailure::no_landing: return "no landing";
     case PathFailure::motion: return "no motion";
     case PathFailure::posture: return "posture";
     case PathFailure::unreachable: return "unreachable";
@@ -78,6 +79,28 @@ double wrap_pi(double a) {
   return a;
 }
 
+// The collision world without some cells (the carried ones) while it lives.
+class WithoutCells {
+ public:
+  WithoutCells(CollisionWorld& world, const Configuration& body, const std::vector<CellIndex>& cells)
+      : world_(world), body_(body) {
+    for (CellIndex i : cells) {
+      world_.remove_cell(i);
+      cells_.push_back(i);
+    }
+  }
+  ~WithoutCells() {
+    for (CellIndex i : cells_) world_.restore_cell(i, body_.cell(i).at, body_.cell(i).orientation);
+  }
+  WithoutCells(const WithoutCells&) = delete;
+  WithoutCells& operator=(const WithoutCells&) = delete;
+
+ private:
+  CollisionWorld& world_;
+  const Configuration& body_;
+  std::vector<CellIndex> cells_;
+};
+
 }  // namespace
 
 MotionOracle::MotionOracle(Configuration body, ArmModel arm, JointPlanOptions options, std::uint64_t seed)
@@ -108,6 +131,50 @@ bool MotionOracle::free_site(const Site& s, std::optional<Vec3i> other_end) cons
   const Vec3i f = front_of(body_, i, s.face);
   if (body_.occupied(f)) return false;
   return !(other_end && *other_end == f);
+}
+
+int MotionOracle::site_index(const Site& s) const {
+  const CellIndex i = body_.find(s.cell);
+  return i == kNoCell ? -1 : static_cast<int>(i) * 6 + static_cast<int>(s.face);
+}
+
+std::vector<int> MotionOracle::hops_to(const std::vector<Site>& goals) const {
+  const std::size_t n = body_.size() * 6;
+  if (!site_links_built_) {
+    // Links both ways: the reach table is asked from each free site as a base.
+    site_links_.assign(n, {});
+    for (CellIndex i = 0; i < body_.size(); ++i)
+      for (Dir d : kDirs) {
+        if (!body_.has_interface(i, d) || body_.occupied(front_of(body_, i, d))) continue;
+        const int a = static_cast<int>(i) * 6 + static_cast<int>(d);
+        for (const RelativeSite& r : reach_->sites()) {
+          const auto [at, face] = absolute_site(body_.cell(i).at, d, r);
+          const CellIndex c = body_.at(at);
+          if (c == kNoCell || !body_.has_interface(c, face) || body_.occupied(front_of(body_, c, face))) continue;
+          const int b = static_cast<int>(c) * 6 + static_cast<int>(face);
+          site_links_[static_cast<std::size_t>(a)].push_back(b);
+          site_links_[static_cast<std::size_t>(b)].push_back(a);
+        }
+      }
+    site_links_built_ = true;
+  }
+  std::vector<int> hops(n, -1);
+  std::vector<int> frontier;
+  for (const Site& g : goals) {
+    const int k = site_index(g);
+    if (k < 0 || hops[static_cast<std::size_t>(k)] == 0) continue;
+    hops[static_cast<std::size_t>(k)] = 0;
+    frontier.push_back(k);
+  }
+  for (std::size_t h = 0; h < frontier.size(); ++h) {
+    const int k = frontier[h];
+    for (int j : site_links_[static_cast<std::size_t>(k)])
+      if (hops[static_cast<std::size_t>(j)] < 0) {
+        hops[static_cast<std::size_t>(j)] = hops[static_cast<std::size_t>(k)] + 1;
+        frontier.push_back(j);
+      }
+  }
+  return hops;
 }
 
 std::vector<Site> MotionOracle::crawl_targets(const Site& base, const Site& from) const {
@@ -270,6 +337,12 @@ StepOutcome guarded(F&& f) {
   }
 }
 
+// Failures of a motion that do not depend on its start posture (MotionFailure).
+bool dock_fails_anywhere(MotionFailure f) {
+  return f == MotionFailure::no_target_ik || f == MotionFailure::dock_unreachable ||
+         f == MotionFailure::dock_discontinuous || f == MotionFailure::dock_collision;
+}
+
 }  // namespace
 
 const StepOutcome& MotionOracle::remember(std::string key, StepOutcome outcome) {
@@ -282,8 +355,17 @@ const StepOutcome& MotionOracle::crawl(const Site& base, const Site& from, const
     ++stats_.cache_hits;
     return it->second;
   }
+  // The dock phase is planned from the target's docking solutions alone (the start only
+  // orders them), so a dock that failed for all of them fails from every start.
+  std::string dock = quoted(base) + '>' + quoted(to);
+  if (auto it = dock_fails_.find(dock); it != dock_fails_.end()) {
+    ++stats_.dock_rejections;
+    return remember(std::move(key), it->second);  // asked again from this start: a cache hit
+  }
   const std::uint64_t seed = edge_seed(seed_, key);
-  return remember(std::move(key), guarded([&] { return evaluate_crawl(base, from, to, start, seed); }));
+  const StepOutcome& out = remember(std::move(key), guarded([&] { return evaluate_crawl(base, from, to, start, seed); }));
+  if (!out && dock_fails_anywhere(out.motion_failure)) dock_fails_.emplace(std::move(dock), out);
+  return out;
 }
 
 const StepOutcome& MotionOracle::carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
@@ -331,6 +413,49 @@ StepOutcome MotionOracle::carry_of(const Site& base, const Site& grip, const std
     group.push_back(i);
   }
   return evaluate_carry(base, grip, group, at, orientation, start, seed);
+}
+
+bool MotionOracle::landing_docks_from(const Site& base, const Site& grip, const std::vector<std::string>& cells,
+                                      Vec3i at, const Rotation& orientation) {
+  std::string key = carry_key(base, grip, cells, at, orientation, Joints::Zero());
+  if (auto it = docks_.find(key); it != docks_.end()) return it->second;
+  const bool docks = [&] {
+    try {
+      const CellIndex b = body_.find(base.cell), x = body_.find(grip.cell);
+      if (b == kNoCell || x == kNoCell) return true;  // not a carry: its evaluation says why
+      std::vector<CellIndex> group;
+      if (cells.empty()) group.push_back(x);
+      for (const std::string& c : cells) {
+        const CellIndex i = body_.find(c);
+        if (i == kNoCell || i == b) return true;
+        group.push_back(i);
+      }
+      const Cell& ref = body_.cell(group.front());
+      const Rotation D = orientation * ref.orientation.inverse();
+      const auto moved_at = [&](const Cell& c) { return at + D.apply(c.at - ref.at); };
+      LandingRequest r;
+      r.base_cell = body_.cell(b).at;
+      r.base_face = base.face;
+      r.to_cell = moved_at(body_.cell(x));
+      r.to_face = D.apply(grip.face);
+      MotionScene scene;
+      scene.world = world_.get();
+      scene.base_cell = b;
+      for (CellIndex i : group) {
+        const Cell& c = body_.cell(i);
+        r.payload_landed.push_back(cell_pose(moved_at(c), D * c.orientation));
+        scene.load_ids.push_back(c.id);
+        scene.load_meshes.push_back(body_.type_of(i).mesh_geometry);
+      }
+      const WithoutCells without(*world_, body_, group);
+      ++stats_.landing_checks;
+      return landing_docks(arm_, r, scene, options_);
+    } catch (...) {
+      return true;
+    }
+  }();
+  docks_.emplace(std::move(key), docks);
+  return docks;
 }
 
 StepOutcome MotionOracle::reevaluate(const Step& step, const Joints& start, CandidatePick pick) {
@@ -505,19 +630,7 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
     scene.load_ids.push_back(c.id);
     scene.load_meshes.push_back(body_.type_of(i).mesh_geometry);
   }
-  // The world without the carried cells, for this evaluation only.
-  struct Restore {
-    CollisionWorld* w;
-    const Configuration& body;
-    std::vector<CellIndex> cells;
-    ~Restore() {
-      for (CellIndex i : cells) w->restore_cell(i, body.cell(i).at, body.cell(i).orientation);
-    }
-  } restore{world_.get(), body_, {}};
-  for (CellIndex i : group) {
-    world_->remove_cell(i);
-    restore.cells.push_back(i);
-  }
+  const WithoutCells without(*world_, body_, group);  // for this evaluation only
   ++stats_.evaluations;
   CheckedMotionResult m = plan_checked_step_motion(arm_, r, scene, options_, seed);
   if (!m && !m.stuck_on.empty()) ++stuck_on_[m.stuck_on];

@@ -100,14 +100,14 @@ class Search {
 
   Route run(const DockedState& start) {
     Route r;
-    start_eval_ = o_.stats().evaluations;
+    start_eval_ = spent();
     start_hits_ = o_.stats().cache_hits;
     const auto done = [&](PathFailure f, std::string reason) {
       r.failure = f;
       r.reason = std::move(reason);
       r.expansions = expansions_;
       r.edges_popped = popped_;
-      r.evaluations = o_.stats().evaluations - start_eval_;
+      r.evaluations = spent() - start_eval_;
       r.cache_hits = o_.stats().cache_hits - start_hits_;
       return r;
     };
@@ -128,6 +128,7 @@ class Search {
     goals = std::move(usable);
     if (goals.empty())
       return done(PathFailure::unreachable, carrying ? "the cell has no free grip face" : "no goal site is in the body");
+    hops_ = o_.hops_to(goals);
     if (carrying && !any_carry_base(o_.body(), o_.reach(), group, at, landings, goals))
       return done(PathFailure::not_reachable,
                   "no single carry lands the cell: no free site of the body reaches both a grip face and the landing "
@@ -160,7 +161,7 @@ class Search {
         r.end = DockedState{{r.steps.back().base, r.steps.back().to}, r.steps.back().joints.q.back()};
         return done(PathFailure::none, {});
       }
-      if (o_.stats().evaluations - start_eval_ >= opt_.max_evaluations)
+      if (spent() - start_eval_ >= opt_.max_evaluations)
         return done(PathFailure::budget, "no route within " + std::to_string(opt_.max_evaluations) +
                                              " motion evaluations (" + std::to_string(expansions_) + " states expanded)");
       const Node& u = nodes_[static_cast<std::size_t>(e.node)];
@@ -190,7 +191,7 @@ class Search {
     return done(PathFailure::unreachable,
                 std::string(carrying ? "no single carry lands the cell" : "no route reaches a goal site") +
                     ": every docked state the arm can reach was tried (" + std::to_string(nodes_.size()) +
-                    " states, " + std::to_string(o_.stats().evaluations - start_eval_) + " evaluations)");
+                    " states, " + std::to_string(spent() - start_eval_) + " evaluations)");
   }
 
  private:
@@ -203,8 +204,12 @@ class Search {
   std::size_t expansions_ = 0, popped_ = 0, start_eval_ = 0, start_hits_ = 0;
   bool budget_hit_ = false;
   std::string reason_;
+  std::vector<int> hops_;  // MotionOracle::hops_to(goals): a lower bound on crawls per site
   std::map<std::string, std::size_t> carry_fails_;  // (base, grip) -> carry edges whose motions all failed
 
+  // Motion evaluations spent against the budget: a crawl refused because its dock failed
+  // from another start counts as the evaluation it replaces, so budgets run as before.
+  std::size_t spent() const { return o_.stats().evaluations + o_.stats().dock_rejections; }
   bool is_goal(const Site& s) const { return std::find(goals.begin(), goals.end(), s) != goals.end(); }
   bool at_goal(const std::array<Site, 2>& s) const { return is_goal(s[0]) || is_goal(s[1]); }
 
@@ -260,7 +265,16 @@ class Search {
       d = std::min({d, (site_centre(body, a) - gc).norm(), (site_centre(body, b) - gc).norm()});
     }
     if (one) return 1;
-    return std::max(2, static_cast<int>(std::ceil(d / o_.reach_radius() - 1e-9)));
+    const int ha = hops_at(a), hb = hops_at(b);
+    const int hop = ha < 0 ? hb : (hb < 0 ? ha : std::min(ha, hb));
+    if (hop < 0) return kNoWay;
+    return std::max({2, hop, static_cast<int>(std::ceil(d / o_.reach_radius() - 1e-9))});
+  }
+  // No chain of reach-table links leads from the state to a goal: its edges are dropped.
+  static constexpr int kNoWay = std::numeric_limits<int>::max() / 4;
+  int hops_at(const Site& s) const {
+    const int k = o_.site_index(s);
+    return k < 0 || static_cast<std::size_t>(k) >= hops_.size() ? -1 : hops_[static_cast<std::size_t>(k)];
   }
   // A lower bound on the crawls until the carry can start: 0 when one end is on a grip and
   // the other a carry base for it; 1 when an end is on a grip (the other end must move), or
@@ -292,7 +306,9 @@ class Search {
       if (carrying && is_goal(from) && carry_base(from, base))
         queue_.push(Edge{n.g + 1, n.g + 1, seq_++, id, e, from, true, 0.0});
       for (Site& t : o_.crawl_targets(base, from)) {
-        const int f = n.g + 1 + h(base, t);
+        const int ht = h(base, t);
+        if (ht >= kNoWay) continue;
+        const int f = n.g + 1 + ht;
         const double near = distance(base, t);
         queue_.push(Edge{f, n.g + 1, seq_++, id, e, std::move(t), false, near});
       }
@@ -321,7 +337,7 @@ class Search {
       const Dir face = (r * held_inv).apply(e.to.face);
       if (failed_face[static_cast<std::size_t>(face)]) continue;
       if (opt_.stop && opt_.stop()) return std::nullopt;
-      if (o_.stats().evaluations - start_eval_ >= opt_.max_evaluations) {
+      if (spent() - start_eval_ >= opt_.max_evaluations) {
         budget_hit_ = true;
         reason_ = "no carry within " + std::to_string(opt_.max_evaluations) + " motion evaluations";
         return std::nullopt;
@@ -715,10 +731,42 @@ class Transport {
   std::string last_reason;
 };
 
-// plan_carry with at most `parks` intermediate parks; `spent`: evaluations already used by
-// the caller's legs (the budget covers the whole route).
+// Whether the arm could set cell x down at `at` in one of `landings` from some base, in this
+// body: a face of a staying cell with an interface, in front of an empty position (or x's
+// own) other than `at`, that the reach table lets land x with a grip face in front of an
+// empty position, and from which some dock line clears the body without x
+// (MotionOracle::landing_docks_from). False: every carry of x to `at` fails in its dock
+// phase, whatever crawls, parks or regrips come first, while the other cells stay put.
+bool landing_possible(MotionOracle& o, CellIndex x, Vec3i at, const std::vector<Rotation>& landings) {
+  const Configuration& body = o.body();
+  const Cell& held = body.cell(x);
+  const auto empty = [&](Vec3i p) { return p == held.at || !body.occupied(p); };
+  for (const Rotation& r : landings) {
+    const Rotation D = r * held.orientation.inverse();
+    for (Dir g : kDirs) {
+      if (!body.has_interface(x, g)) continue;
+      const Dir landed = D.apply(g);
+      const Vec3i end_at = step(at, landed);
+      if (!empty(end_at)) continue;
+      for (CellIndex i = 0; i < body.size(); ++i) {
+        if (i == x) continue;
+        const Vec3i c = body.cell(i).at;
+        for (Dir d : kDirs) {
+          const Vec3i f = step(c, d);
+          if (!body.has_interface(i, d) || !empty(f) || f == at || f == end_at) continue;
+          if (!o.reach().reachable(c, d, at, landed, true)) continue;
+          if (o.landing_docks_from(Site{body.cell(i).id, d}, Site{held.id, g}, {}, at, r)) return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+// plan_carry with at most `parks` intermediate parks (the budget covers the whole route);
+// `after_park`: the cell was parked on the way already.
 Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
-                       const Rotation& orientation, const RouteOptions& options, int parks) {
+                       const Rotation& orientation, const RouteOptions& options, int parks, bool after_park = false) {
   const Configuration& body = oracle.body();
   const CellIndex x = body.find(cell);
   if (x == kNoCell) return failed(PathFailure::invalid_request, "no cell '" + cell + "' in the body");
@@ -742,6 +790,11 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
   if (landings.empty())
     return failed(PathFailure::body_breaks, "landing '" + cell + "' at " + to_string(at) +
                                                 " leaves no valid body (disconnected, or a functional face blocked)");
+  // Parks and regrips move only this cell, so the body it lands against is the same
+  // whatever comes first: asked once, at the start of the route.
+  if (!after_park && !landing_possible(oracle, x, at, landings))
+    return failed(PathFailure::no_landing, "no base can set '" + cell + "' down at " + to_string(at) +
+                                               ": from every site within reach, every docking posture meets the body");
   if (parks <= 0) return carry_search(oracle, start, cell, at, landings, options);
   RouteOptions first = options;
   first.max_evaluations = std::min(options.max_evaluations, options.direct_evaluations);
@@ -869,7 +922,7 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
     }
     MotionOracle next(std::move(parked), oracle.arm(), oracle.joint_options(), oracle.seed(), oracle.shared_reach());
     sub.max_evaluations = options.max_evaluations - total.evaluations;
-    const Route leg2 = carry_with_parks(next, leg1.end, cell, at, orientation, sub, parks - 1);
+    const Route leg2 = carry_with_parks(next, leg1.end, cell, at, orientation, sub, parks - 1, true);
     add_counts(total, leg2);
     if (leg2) {
       total.steps = leg1.steps;

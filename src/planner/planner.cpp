@@ -6,8 +6,12 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <iomanip>
+#include <locale>
 #include <memory>
 #include <new>
+#include <sstream>
+#include <string>
 #include <utility>
 
 #include "cellsat/task.hpp"
@@ -31,6 +35,14 @@ std::string_view to_string(PlanStatus s) {
 std::vector<std::string_view> planner_names() { return {"paper", "direct"}; }
 
 namespace {
+
+// Seconds as a user wrote them: "400", "0.5" (std::to_string would say "400.000000").
+std::string seconds_text(double s) {
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  out << std::setprecision(6) << s;
+  return out.str();
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -205,7 +217,7 @@ class Planner {
     const bool stopped = stopped_, timed_out = timed_out_;
     if (stopped || timed_out) {
       r.status = stopped ? PlanStatus::stopped : PlanStatus::time_limit;
-      r.message = (stopped ? std::string("stopped") : "the time limit of " + std::to_string(opt_.time_limit_s) +
+      r.message = (stopped ? std::string("stopped") : "the time limit of " + seconds_text(opt_.time_limit_s) +
                                                           " s passed") +
                   " after " + std::to_string(r.tasks_done) + " of " + std::to_string(r.tasks_total) + " tasks";
       return r;
@@ -233,6 +245,7 @@ class Planner {
   RouteOptions ro_;
   bool stopped_ = false, timed_out_ = false;
   std::size_t last_route_evaluations_ = 0;  // of the last task route_task tried
+  PathFailure last_route_failure_ = PathFailure::none;
   std::shared_ptr<const ReachTable> reach_;
   std::vector<AvoidedMove> unroutable_;  // one-cell moves whose route search failed
   std::vector<Eviction> evictions_;      // cells found in the way of such a move
@@ -311,6 +324,13 @@ class Planner {
               unroutable_.push_back(failed_move);
           }
           if (++deferred[j] > kDeferrals) return f;
+        } else if (last_route_failure_ == PathFailure::no_landing && !task.group()) {
+          // No base can set the cell down there while the body stands as it is: it waits
+          // (another task may clear the way), and a re-plan avoids the move from here.
+          const TaskMove& m = task.moves[0];
+          const AvoidedMove failed_move{m.cell, at.state.at[m.cell], m.to};
+          if (std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
+            unroutable_.push_back(failed_move);
         }
         if (!put_off) put_off = f;
         for (const TaskMove& m : task.moves) waiting[m.cell] = true;
@@ -350,6 +370,7 @@ class Planner {
       }
       r.evaluations += route.evaluations;
       last_route_evaluations_ = route.evaluations;
+      last_route_failure_ = route.failure;
       last_route_stuck_on_ = kNoCell;
       std::size_t stuck_on_count = 0;
       for (const auto& [id, n] : oracle.carries_stuck_on())
