@@ -448,7 +448,7 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
         if (!o.free_site(grip) || !o.reach().reachable(body.cell(body.find(base.cell)).at, base.face,
                                                         body.cell(body.find(held)).at, g))
           continue;
-        const bool docks = o.landing_docks_from(base, grip, {}, at, turn);
+        const bool docks = o.landing_docks_from(base, grip, at, turn);
         (docks ? allowed : ruled_out)++;
         if (docks || ruled_out > 12) continue;
         const auto q = o.docked_posture(base, grip);

@@ -75,7 +75,6 @@ struct OracleStats {
   std::size_t cache_hits = 0;         // queries answered from the cache
   std::size_t reach_rejections = 0;   // queries the reach table (or a cheap check) answered
   std::size_t dock_rejections = 0;    // crawls refused because their dock failed from another start
-  std::size_t landing_checks = 0;     // landing_docks_from answers computed (not cached)
 };
 
 // Crawl targets per end MotionOracle::can_crawl tries before it calls an arm boxed in.
@@ -176,12 +175,11 @@ class MotionOracle {
                                  const Rotation& orientation, const Joints& start);
   const JointPlanOptions& joint_options() const { return options_; }
 
-  // Whether a carry (or group carry: `cells` as for carry_group, empty for the grip's own
-  // cell) from `base` to `at` in `orientation` can dock there at all, whatever posture it
-  // starts in (joint.hpp: landing_docks, against the body without the carried cells).
-  // False means every such carry fails in its dock phase. Cached; no motion evaluation.
-  bool landing_docks_from(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,
-                          const Rotation& orientation);
+  // Whether a carry of the grip's cell from `base` to `at` in `orientation` can dock there
+  // at all, whatever posture it starts in (joint.hpp: landing_docks, against the body
+  // without the cell). False means every such carry fails in its dock phase. Cached; no
+  // motion evaluation.
+  bool landing_docks_from(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation);
 
   // `step` (a crawl, carry or group carry this oracle's body allows, from posture `start`)
   // evaluated again from scratch with the candidate pick `pick`: the same edge key, seed and

@@ -156,6 +156,10 @@ std::vector<int> MotionOracle::hops_to(const std::vector<Site>& goals) const {
           site_links_[static_cast<std::size_t>(b)].push_back(a);
         }
       }
+    for (std::vector<int>& links : site_links_) {  // a link both ways was added twice
+      std::sort(links.begin(), links.end());
+      links.erase(std::unique(links.begin(), links.end()), links.end());
+    }
     site_links_built_ = true;
   }
   std::vector<int> hops(n, -1);
@@ -415,40 +419,26 @@ StepOutcome MotionOracle::carry_of(const Site& base, const Site& grip, const std
   return evaluate_carry(base, grip, group, at, orientation, start, seed);
 }
 
-bool MotionOracle::landing_docks_from(const Site& base, const Site& grip, const std::vector<std::string>& cells,
-                                      Vec3i at, const Rotation& orientation) {
-  std::string key = carry_key(base, grip, cells, at, orientation, Joints::Zero());
+bool MotionOracle::landing_docks_from(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation) {
+  std::string key = carry_key(base, grip, {}, at, orientation, Joints::Zero());
   if (auto it = docks_.find(key); it != docks_.end()) return it->second;
   const bool docks = [&] {
     try {
       const CellIndex b = body_.find(base.cell), x = body_.find(grip.cell);
-      if (b == kNoCell || x == kNoCell) return true;  // not a carry: its evaluation says why
-      std::vector<CellIndex> group;
-      if (cells.empty()) group.push_back(x);
-      for (const std::string& c : cells) {
-        const CellIndex i = body_.find(c);
-        if (i == kNoCell || i == b) return true;
-        group.push_back(i);
-      }
-      const Cell& ref = body_.cell(group.front());
-      const Rotation D = orientation * ref.orientation.inverse();
-      const auto moved_at = [&](const Cell& c) { return at + D.apply(c.at - ref.at); };
+      if (b == kNoCell || x == kNoCell || b == x) return true;  // not a carry: its evaluation says why
+      const Cell& held = body_.cell(x);
       LandingRequest r;
       r.base_cell = body_.cell(b).at;
       r.base_face = base.face;
-      r.to_cell = moved_at(body_.cell(x));
-      r.to_face = D.apply(grip.face);
+      r.to_cell = at;
+      r.to_face = (orientation * held.orientation.inverse()).apply(grip.face);
+      r.payload_landed.push_back(cell_pose(at, orientation));
       MotionScene scene;
       scene.world = world_.get();
       scene.base_cell = b;
-      for (CellIndex i : group) {
-        const Cell& c = body_.cell(i);
-        r.payload_landed.push_back(cell_pose(moved_at(c), D * c.orientation));
-        scene.load_ids.push_back(c.id);
-        scene.load_meshes.push_back(body_.type_of(i).mesh_geometry);
-      }
-      const WithoutCells without(*world_, body_, group);
-      ++stats_.landing_checks;
+      scene.load_ids.push_back(held.id);
+      scene.load_meshes.push_back(body_.type_of(x).mesh_geometry);
+      const WithoutCells without(*world_, body_, {x});
       return landing_docks(arm_, r, scene, options_);
     } catch (...) {
       return true;

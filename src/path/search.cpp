@@ -128,11 +128,11 @@ class Search {
     goals = std::move(usable);
     if (goals.empty())
       return done(PathFailure::unreachable, carrying ? "the cell has no free grip face" : "no goal site is in the body");
-    hops_ = o_.hops_to(goals);
     if (carrying && !any_carry_base(o_.body(), o_.reach(), group, at, landings, goals))
       return done(PathFailure::not_reachable,
                   "no single carry lands the cell: no free site of the body reaches both a grip face and the landing "
                   "(reach table)");
+    hops_ = o_.hops_to(goals);
 
     Node n;
     n.sites = start.sites;
@@ -755,7 +755,7 @@ bool landing_possible(MotionOracle& o, CellIndex x, Vec3i at, const std::vector<
           const Vec3i f = step(c, d);
           if (!body.has_interface(i, d) || !empty(f) || f == at || f == end_at) continue;
           if (!o.reach().reachable(c, d, at, landed, true)) continue;
-          if (o.landing_docks_from(Site{body.cell(i).id, d}, Site{held.id, g}, {}, at, r)) return true;
+          if (o.landing_docks_from(Site{body.cell(i).id, d}, Site{held.id, g}, at, r)) return true;
         }
       }
     }

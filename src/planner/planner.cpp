@@ -313,24 +313,19 @@ class Planner {
             const TaskMove& m = task.moves[0];
             const CellIndex y = last_route_stuck_on_;
             const Eviction aside{y, y == kNoCell ? Vec3i{} : at.state.at[y], m.cell};
-            const AvoidedMove failed_move{m.cell, at.state.at[m.cell], m.to};
             const auto known = std::find(evictions_.begin(), evictions_.end(), aside);
             const bool tried = known < evictions_.begin() + static_cast<std::ptrdiff_t>(evictions_planned_);
             const bool evictable = y != kNoCell && y != m.cell;
             if (evictable && known == evictions_.end())
               evictions_.push_back(aside);
-            else if ((!evictable || tried) &&
-                     std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
-              unroutable_.push_back(failed_move);
+            else if (!evictable || tried)
+              avoid(m, at.state);
           }
           if (++deferred[j] > kDeferrals) return f;
         } else if (last_route_failure_ == PathFailure::no_landing && !task.group()) {
           // No base can set the cell down there while the body stands as it is: it waits
           // (another task may clear the way), and a re-plan avoids the move from here.
-          const TaskMove& m = task.moves[0];
-          const AvoidedMove failed_move{m.cell, at.state.at[m.cell], m.to};
-          if (std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
-            unroutable_.push_back(failed_move);
+          avoid(task.moves[0], at.state);
         }
         if (!put_off) put_off = f;
         for (const TaskMove& m : task.moves) waiting[m.cell] = true;
@@ -342,6 +337,13 @@ class Planner {
       pending = std::move(later);
     }
     return std::nullopt;
+  }
+
+  // Re-plans avoid the move `m` from where its cell stands in `state`.
+  void avoid(const TaskMove& m, const BodyState& state) {
+    const AvoidedMove failed_move{m.cell, state.at[m.cell], m.to};
+    if (std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
+      unroutable_.push_back(failed_move);
   }
 
   // One task routed from `at` (its steps appended to `out`, counted in `r`); nullopt when
