@@ -427,6 +427,52 @@ TEST(Path, DockFailuresAreRefusedFromEveryStart) {
   std::cout << "[ path     ] dock refusals: " << refused << " (" << checked << " checked against a fresh evaluation)\n";
 }
 
+// The same for carries: a carry whose landing dock failed is refused from another start
+// that holds the cell by the same grip and docking key (so the end's roll at the landing is
+// the same). Each refusal, evaluated again in a fresh oracle, fails.
+TEST(Path, CarryDockFailuresAreRefusedFromEveryStart) {
+  const std::vector<Cell> cells = block(4, 3);
+  MotionOracle o(make_body(cells), {}, {}, 13);
+  const std::string held = "c21";  // the middle of the far row: the body holds without it
+  std::mt19937_64 rng(test_args::seed(0xd0c5ull));
+  std::uniform_real_distribution<double> angle(-2.0, 2.0);
+  std::size_t refused = 0, checked = 0;
+  for (const Vec3i at : {Vec3i{1, 1, 1}, Vec3i{2, 0, -1}, Vec3i{3, 2, 1}})
+    for (const Rotation& turn : Rotation::all())
+      for (const Cell& cell : cells) {
+        if (cell.id == held) continue;
+        for (Dir bf : kDirs) {
+          const Site base{cell.id, bf};
+          if (!o.free_site(base)) continue;
+          for (Dir g : kDirs) {
+            const Site grip{held, g};
+            if (!o.free_site(grip, step(cell.at, bf))) continue;
+            // Several starts at the same grip: the docking postures nearest to random angles.
+            for (int k = 0; k < 3; ++k) {
+              Joints near;
+              for (int j = 0; j < near.size(); ++j) near[j] = angle(rng);
+              const auto q = o.docked_posture(base, grip, near);
+              if (!q) continue;
+              const std::size_t before = o.stats().dock_rejections;
+              const StepOutcome& out = o.carry(base, grip, at, turn, *q);
+              if (o.stats().dock_rejections == before) continue;
+              ++refused;
+              ASSERT_FALSE(out);
+              if (checked >= static_cast<std::size_t>(test_args::cases(20))) continue;
+              MotionOracle fresh(make_body(cells), {}, {}, 13);
+              const StepOutcome& again = fresh.carry(base, grip, at, turn, *q);
+              ++checked;
+              EXPECT_FALSE(again) << to_string(base) << " grip " << to_string(grip) << " to " << to_string(at);
+              EXPECT_EQ(again.failure, PathFailure::motion) << again.reason;
+            }
+          }
+        }
+      }
+  EXPECT_GT(refused, 0u);
+  std::cout << "[ path     ] carry dock refusals: " << refused << " (" << checked
+            << " checked against a fresh evaluation)\n";
+}
+
 // landing_docks_from is exact where it says no: every carry it rules out (base, grip,
 // landing) fails when evaluated, from each docking posture at the grip. It is what lets
 // plan_carry refuse a landing (PathFailure::no_landing) without spending an evaluation.

@@ -74,7 +74,7 @@ struct OracleStats {
   std::size_t evaluations = 0;        // calls of plan_checked_step_motion
   std::size_t cache_hits = 0;         // queries answered from the cache
   std::size_t reach_rejections = 0;   // queries the reach table (or a cheap check) answered
-  std::size_t dock_rejections = 0;    // crawls refused because their dock failed from another start
+  std::size_t dock_rejections = 0;    // crawls and carries refused: their dock failed from another start
 };
 
 // Crawl targets per end MotionOracle::can_crawl tries before it calls an arm boxed in.
@@ -209,7 +209,8 @@ class MotionOracle {
   std::map<std::string, std::size_t> stuck_on_;
   // Crawls whose dock failed whatever the start (no docking solution, or each one's dock line
   // unreachable or meeting the body), by base and target site: a crawl there from any other
-  // start posture fails the same way, so it is answered without an evaluation.
+  // start posture fails the same way, so it is answered without an evaluation. Carries the
+  // same, by base, grip, landing and the end's roll there (the grip's docking key).
   std::map<std::string, StepOutcome> dock_fails_;
   std::map<std::string, bool> docks_;  // landing_docks_from, by carry key (start zero)
   // hops_to's graph, built on first use: for each site index, the free sites linked to it.

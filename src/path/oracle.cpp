@@ -620,15 +620,30 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
     scene.load_ids.push_back(c.id);
     scene.load_meshes.push_back(body_.type_of(i).mesh_geometry);
   }
+  // As for crawls, the dock phase depends on the landing's docking solutions alone; here
+  // the end's roll at the landing is fixed by how it holds the cell (the grip's docking
+  // key), so a dock that failed fails from every start that holds the cell the same way.
+  std::vector<std::string> names;
+  if (!single)
+    for (CellIndex i : group) names.push_back(body_.cell(i).id);
+  std::string dock = carry_key(base, grip, names, at, orientation, Joints::Zero());
+  if (const auto e = Rotation::nearest(goal->end_rotation)) dock += "|end " + std::to_string(e->index());
+  if (auto it = dock_fails_.find(dock); it != dock_fails_.end()) {
+    ++stats_.dock_rejections;
+    return it->second;
+  }
   const WithoutCells without(*world_, body_, group);  // for this evaluation only
   ++stats_.evaluations;
   CheckedMotionResult m = plan_checked_step_motion(arm_, r, scene, options_, seed);
   if (!m && !m.stuck_on.empty()) ++stuck_on_[m.stuck_on];
-  if (!m)
-    return fail(PathFailure::motion,
-                std::string(single ? "carry" : "group carry") + " of " + what + " to " + to_string(at) +
-                    " from base " + quoted(base) + ": " + m.reason,
-                m.failure);
+  if (!m) {
+    StepOutcome out = fail(PathFailure::motion,
+                           std::string(single ? "carry" : "group carry") + " of " + what + " to " + to_string(at) +
+                               " from base " + quoted(base) + ": " + m.reason,
+                           m.failure);
+    if (dock_fails_anywhere(out.motion_failure)) dock_fails_.emplace(std::move(dock), out);
+    return out;
+  }
   StepOutcome o;
   Step st;
   st.op = single ? StepOp::carry : StepOp::carry_group;
