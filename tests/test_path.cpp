@@ -508,6 +508,71 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
   std::cout << "[ path     ] landing checks: " << ruled_out << " ruled out, " << allowed << " allowed\n";
 }
 
+// RouteOptions::landing_filter: a search with it tries carries only from bases whose dock
+// line can set the cell down (landing_docks_from). Checked on carries in random bodies: every
+// route found with it is verified, and each of its carry steps starts from a base that the
+// landing check, asked in the body as it stands at that step, allows. How many carries plan
+// with and without it is printed, not asserted: the filter changes which routes are found.
+TEST(Path, LandingFilterCarriesOnlyFromBasesThatCanLand) {
+  std::mt19937_64 rng(test_args::seed(0x1a4dull));
+  const int cases = test_args::cases(16);
+  int with = 0, without = 0, tried = 0;
+  for (int c = 0; c < cases; ++c) {
+    const std::vector<Cell> cells = c % 3 == 0 ? block(3, 3) : c % 3 == 1 ? ell(4, 3) : block(3, 2, 2);
+    const Configuration body = make_body(cells);
+    const std::string held = cells[rng() % cells.size()].id;
+    std::vector<bool> gone(body.size(), false);
+    gone[body.find(held)] = true;
+    if (!body.is_connected(gone)) continue;
+    // A target: an empty position beside another cell, away from where the cell is.
+    std::vector<Vec3i> targets;
+    for (const Cell& cell : cells)
+      for (Dir d : kDirs) {
+        const Vec3i t = step(cell.at, d);
+        if (cell.id != held && !body.occupied(t)) targets.push_back(t);
+      }
+    const Vec3i at = targets[rng() % targets.size()];
+    MotionOracle start_oracle(body);
+    const std::vector<Site> free = free_sites(start_oracle, cells);
+    const Site a = free[rng() % free.size()];
+    const auto partners = start_oracle.crawl_targets(a, a);
+    if (partners.empty() || a.cell == held) continue;
+    const Site b = partners[rng() % partners.size()];
+    if (b.cell == held) continue;
+    const auto q = start_oracle.docked_posture(a, b);
+    if (!q) continue;
+    const DockedState s{{a, b}, *q};
+    ++tried;
+    RouteOptions filtered;
+    filtered.landing_filter = true;
+    MotionOracle o(body, {}, {}, 5);
+    const Route r = plan_carry(o, s, held, at, Rotation{}, filtered);
+    MotionOracle plain(body, {}, {}, 5);
+    without += plan_carry(plain, s, held, at, Rotation{}) ? 1 : 0;
+    if (!r) continue;
+    ++with;
+    EXPECT_TRUE(verified(cells, s, r.steps)) << "case " << c;
+    std::vector<Cell> now = cells;
+    for (const Step& st : r.steps) {
+      if (st.op == StepOp::carry) {
+        MotionOracle here(make_body(now));
+        const MovedCell& m = st.moved.at(0);
+        EXPECT_TRUE(here.landing_docks_from(st.base, st.from, m.at, m.orientation))
+            << "case " << c << ": carry of '" << m.cell << "' to " << to_string(m.at) << " from " << to_string(st.base);
+      }
+      for (const MovedCell& m : st.moved)
+        for (Cell& cell : now)
+          if (cell.id == m.cell) {
+            cell.at = m.at;
+            cell.orientation = m.orientation;
+          }
+    }
+  }
+  EXPECT_GT(with, 0);
+  std::cout << "[ path     ] landing filter: " << with << " of " << tried << " carries planned with it, " << without
+            << " without\n";
+}
+
 TEST(Path, BudgetAndStopAreHonoured) {
   const std::vector<Cell> cells = block(4, 4);
   MotionOracle o(make_body(cells));

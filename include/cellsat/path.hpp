@@ -243,6 +243,11 @@ struct RouteOptions {
   // not tried from another (0: always tried; the default, since the arrival posture does
   // decide the carry often: 2 made sat28 lose three of its first seven tasks).
   std::size_t carry_retries = 0;
+  // Single carries: a carry is tried (and counted in the heuristic) only from bases from
+  // which some dock line can set the cell down clear of the body (landing_docks_from), so
+  // the budget goes to carries that can land. Off by default: it changes which routes are
+  // found, and the planner decides when to use it (docs/planners.md).
+  bool landing_filter = false;
 };
 
 struct Route {

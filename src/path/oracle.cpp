@@ -420,7 +420,17 @@ StepOutcome MotionOracle::carry_of(const Site& base, const Site& grip, const std
 }
 
 bool MotionOracle::landing_docks_from(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation) {
-  std::string key = carry_key(base, grip, {}, at, orientation, Joints::Zero());
+  // A cell without a functional mesh is a cube to the sweep, the same in every orientation:
+  // only the side the grip faces after landing matters, whichever face it is.
+  std::string key;
+  if (const CellIndex x = body_.find(grip.cell); x != kNoCell && !body_.type_of(x).mesh_geometry) {
+    key = "cube|";
+    put_site(key, base);
+    key += to_string(at) + "|" +
+           std::string(to_string((orientation * body_.cell(x).orientation.inverse()).apply(grip.face)));
+  } else {
+    key = carry_key(base, grip, {}, at, orientation, Joints::Zero());
+  }
   if (auto it = docks_.find(key); it != docks_.end()) return it->second;
   const bool docks = [&] {
     try {

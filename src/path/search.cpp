@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <map>
 #include <queue>
@@ -66,11 +67,17 @@ class Search {
 
   // Whether the reach table lets the arm stand on `base` with the moving end on `grip`, and
   // land the group from `base` in one of the landings: the kinematic filter of a carry.
+  // With RouteOptions::landing_filter (single carries), some dock line from `base` must also
+  // set the cell down in that landing clear of the body.
   bool carry_base(const Site& grip, const Site& base) const {
-    return carry_base_in(o_.body(), o_.reach(), group, at, landings, grip, base);
+    if (!opt_.landing_filter || group.size() != 1)
+      return carry_base_in(o_.body(), o_.reach(), group, at, landings, grip, base);
+    return carry_base_in(o_.body(), o_.reach(), group, at, landings, grip, base,
+                         [&](const Rotation& r) { return o_.landing_docks_from(base, grip, at, r); });
   }
   static bool carry_base_in(const Configuration& body, const ReachTable& reach, const std::vector<std::string>& group,
-                            Vec3i at, const std::vector<Rotation>& landings, const Site& grip, const Site& base) {
+                            Vec3i at, const std::vector<Rotation>& landings, const Site& grip, const Site& base,
+                            const std::function<bool(const Rotation&)>& docks = {}) {
     if (std::find(group.begin(), group.end(), base.cell) != group.end()) return false;
     const CellIndex bi = body.find(base.cell), gi = body.find(grip.cell), ri = body.find(group.front());
     if (bi == kNoCell || gi == kNoCell || ri == kNoCell) return false;
@@ -80,7 +87,9 @@ class Search {
     if (!reach.reachable(bat, base.face, g.at, grip.face)) return false;
     for (const Rotation& r : landings) {
       const Rotation D = r * ref.orientation.inverse();
-      if (reach.reachable(bat, base.face, at + D.apply(g.at - ref.at), D.apply(grip.face), true)) return true;
+      if (reach.reachable(bat, base.face, at + D.apply(g.at - ref.at), D.apply(grip.face), true) &&
+          (!docks || docks(r)))
+        return true;
     }
     return false;
   }
