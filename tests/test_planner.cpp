@@ -360,7 +360,7 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
   const int cases = test_args::cases(2);
 #endif
   std::mt19937_64 rng(test_args::seed(0x5eedca5eull));
-  int made = 0, planned = 0, motions = 0;
+  int made = 0, planned = 0, motions = 0, second = 0;
   std::map<std::string, int> failures;
   for (int c = 0; c < cases; ++c) {
     const std::size_t n = 8 + static_cast<std::size_t>(c % 9);
@@ -375,6 +375,7 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
     if (r) {
       ++planned;
       motions += static_cast<int>(r.plan->stats.motions);
+      if (r.fallback.find("with the landing filter") != std::string::npos) ++second;
       const VerifyReport v = verify(*p, *r.plan);
       EXPECT_TRUE(v) << "case " << c << ": " << to_string(v.violation->invariant) << " at step "
                      << v.violation->step << ": " << v.violation->message;
@@ -387,7 +388,8 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
               << r.message.substr(0, 240) << "\n";
   }
   std::cout << "[ planner  ] generated problems of 8-16 cells: " << made << " made, " << planned
-            << " planned and verified (" << motions << " motions in all)";
+            << " planned and verified (" << motions << " motions in all; " << second
+            << " by the second attempt, with the landing filter)";
   for (const auto& [status, count] : failures) std::cout << ", " << count << " " << status;
   std::cout << "\n";
 }
@@ -448,6 +450,28 @@ TEST(PlannerExamples, Sat16DirectPlansWithFewerMotionsThanThePaper) {
   std::cout << "[ sat16    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
             << " crawls; planning " << s.time_ms.total << " ms; paper: " << paper.plan->stats.motions
             << " motions; fallback: " << (r.fallback.empty() ? "none" : r.fallback) << "\n";
+}
+
+// The direct planner with the path layer's landing filter in every attempt
+// (PlanOptions::route.landing_filter): carries only from bases that can set the cell down.
+// Its sat16 plan is verified like the default one. (Release suite only.)
+TEST(PlannerExamples, Sat16DirectWithTheLandingFilterPlansAndVerifies) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
+#endif
+  std::optional<Problem> p;
+  PlanOptions o;
+  o.planner = "direct";
+  o.route.landing_filter = true;
+  PlanResult r;
+  plan_example_verified("sat16", o, p, r);
+  if (HasFatalFailure()) return;
+  EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
+  EXPECT_EQ(r.fallback.find("with the landing filter"), std::string::npos) << "one attempt only: " << r.fallback;
+  const PlanStats& s = r.plan->stats;
+  std::cout << "[ sat16    ] direct, landing filter: " << s.motions << " motions: " << s.carries << " carries, "
+            << s.crawls << " crawls; planning " << s.time_ms.total << " ms; fallback: "
+            << (r.fallback.empty() ? "none" : r.fallback) << "\n";
 }
 
 // End to end with the direct planner on the 28-cell example. A solar panel ('sol03') can

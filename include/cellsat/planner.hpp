@@ -68,6 +68,7 @@ struct PlanOptions {
   // Per-task search budgets (its `stop` is replaced by ours). The planner's defaults allow
   // more than the path layer's own: up to 3 parks and 3000 motion evaluations per task,
   // which the 16-cell example needs (its melt carries reach across the whole plate).
+  // route.landing_filter set: every direct attempt uses it, and there is no second one.
   RouteOptions route = default_route();
   static RouteOptions default_route() {
     RouteOptions r;
@@ -84,8 +85,10 @@ struct PlanResult {
   std::size_t tasks_total = 0;    // tasks of the task plan (0 when there is none)
   std::size_t tasks_done = 0;     // tasks turned into arm steps before the result
   std::size_t evaluations = 0;    // motion evaluations paid for (cache hits excluded)
-  // Empty, or how the planner fell back: the direct planner's tasks that had no route were
-  // planned by the paper's planner (from where the direct plan stood, or from the start).
+  // Empty, or how the planner fell back: the direct task planner planned again from where its
+  // tasks stalled; its attempt stalled and ran again from the start with the landing filter
+  // (RouteOptions::landing_filter); or the tasks that had no route were planned by the
+  // paper's planner (from where the direct plan stood, or from the start).
   std::string fallback;
   explicit operator bool() const { return status == PlanStatus::ok; }
 };

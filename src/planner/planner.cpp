@@ -142,12 +142,14 @@ class Planner {
     };
     reach_ = std::make_shared<const ReachTable>(opt_.arm);
 
-    std::optional<PlanResult> failure = route_tasks(tp, at, out, r, opt_.planner == "direct");
-    // When the direct tasks left have no route in any order (each refused or failed), the
-    // direct task planner plans again from the body as it stands (its cells in place stay),
-    // as long as each new plan gets some task routed. The direct planner never gives up
-    // where the paper's succeeds: then the paper's planner goes on from the body as it
-    // stands, and if that fails too, it plans the whole problem from the start.
+    // The direct planner's attempt runs twice at most: if it stalls, it runs again from the
+    // start with the landing filter (RouteOptions::landing_filter: carries only from bases
+    // that can set the cell down). The routes differ, so the bodies the re-plans see differ,
+    // and a greedy task order that stalls one way often plans the other.
+    const bool direct = opt_.planner == "direct";
+    std::optional<PlanResult> failure;
+    std::string first_attempt;  // why the first attempt stalled, when it did
+    // The re-plans of one attempt (below) need the body where it stands.
     const auto here = [&] {
       Problem h;
       h.name = p_.name;
@@ -158,31 +160,60 @@ class Planner {
       return h;
     };
     const auto going_on = [&] {
-      return failure && failure->status == PlanStatus::no_route && opt_.planner == "direct" && !stopped_ &&
-             !timed_out_;
+      return failure && failure->status == PlanStatus::no_route && direct && !stopped_ && !timed_out_;
     };
-    std::size_t replans = 0;
-    while (going_on() && replans < kReplans) {
-      const std::size_t before = r.tasks_done;
-      // The new plan avoids the moves whose searches failed (from where their cells stand),
-      // so it differs from the last one: another cell takes the target, or the cell is
-      // parked first and comes from elsewhere. The paper's fallback runs below, not here.
-      DirectPlannerOptions direct;
-      direct.paper_fallback = false;
-      direct.avoid = unroutable_;
-      direct.evict = evictions_;
-      evictions_planned_ = evictions_.size();
-      TaskResult again = plan_tasks_direct(here(), direct);
-      if (!again) break;
-      ++replans;
-      r.tasks_total = r.tasks_done + again.plan->tasks.size();
-      out.placement = again.plan->placement;
-      failure = route_tasks(*again.plan, at, out, r, true);
-      if (r.tasks_done == before) break;
+    for (int attempt = 0; attempt < (direct && !opt_.route.landing_filter ? 2 : 1); ++attempt) {
+      if (attempt > 0) {
+        first_attempt = failure->message;
+        at = initial;
+        out.steps.clear();
+        out.placement = tp.placement;
+        r.tasks_done = 0;
+        r.tasks_total = tp.tasks.size();
+        unroutable_.clear();
+        evictions_.clear();
+        evictions_planned_ = 0;
+      }
+      ro_.landing_filter = opt_.route.landing_filter || attempt > 0;
+      failure = route_tasks(tp, at, out, r, direct);
+      // When the direct tasks left have no route in any order (each refused or failed), the
+      // direct task planner plans again from the body as it stands (its cells in place stay),
+      // as long as each new plan gets some task routed.
+      std::size_t replans = 0;
+      while (going_on() && replans < kReplans) {
+        const std::size_t before = r.tasks_done;
+        // The new plan avoids the moves whose searches failed (from where their cells stand),
+        // so it differs from the last one: another cell takes the target, or the cell is
+        // parked first and comes from elsewhere. The paper's fallback runs below, not here.
+        DirectPlannerOptions again_options;
+        again_options.paper_fallback = false;
+        again_options.avoid = unroutable_;
+        again_options.evict = evictions_;
+        evictions_planned_ = evictions_.size();
+        TaskResult again = plan_tasks_direct(here(), again_options);
+        if (!again) break;
+        ++replans;
+        r.tasks_total = r.tasks_done + again.plan->tasks.size();
+        out.placement = again.plan->placement;
+        failure = route_tasks(*again.plan, at, out, r, true);
+        if (r.tasks_done == before) break;
+      }
+      if (!failure) {
+        std::string how;
+        if (replans > 0)
+          how = "the direct task planner planned again from where its tasks stalled (" + std::to_string(replans) +
+                (replans == 1 ? " time)" : " times)");
+        if (attempt > 0)
+          how = "the direct plan's " + first_attempt + "; planned again from the start with the landing filter" +
+                (how.empty() ? "" : ": " + how);
+        r.fallback = how;
+      }
+      if (!going_on()) break;
     }
-    if (!failure && replans > 0)
-      r.fallback = "the direct task planner planned again from where its tasks stalled (" +
-                   std::to_string(replans) + (replans == 1 ? " time)" : " times)");
+    // The direct planner never gives up where the paper's succeeds: the paper's planner goes
+    // on from the body as it stands, and if that fails too, it plans the whole problem from
+    // the start (without the landing filter, as the paper planner runs).
+    ro_.landing_filter = opt_.route.landing_filter;
     if (going_on()) {
       const std::string first_failure = failure->message;
       if (TaskResult rest = plan_tasks_paper(here()); rest) {
