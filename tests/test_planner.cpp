@@ -428,6 +428,18 @@ void plan_example_verified(const std::string& name, const PlanOptions& o, std::o
                  << v.violation->message;
 }
 
+// The options of the examples' direct end-to-end runs, and how their figures are printed.
+PlanOptions direct_options() {
+  PlanOptions o;
+  o.planner = "direct";
+  return o;
+}
+std::string motion_counts(const PlanStats& s) {
+  return std::to_string(s.motions) + " motions: " + std::to_string(s.carries) + " carries, " +
+         std::to_string(s.crawls) + " crawls";
+}
+std::string fallback_text(const PlanResult& r) { return r.fallback.empty() ? "none" : r.fallback; }
+
 // End to end with the direct planner on the 16-cell example: it moves only what must move,
 // so its verified plan has fewer motions than the paper's on the same problem. Its third
 // task has no route at first (a thruster beside the body); put off, it is routed once the
@@ -437,19 +449,15 @@ TEST(PlannerExamples, Sat16DirectPlansWithFewerMotionsThanThePaper) {
   GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
 #endif
   std::optional<Problem> p;
-  PlanOptions o;
-  o.planner = "direct";
   PlanResult r;
-  plan_example_verified("sat16", o, p, r);
+  plan_example_verified("sat16", direct_options(), p, r);
   if (HasFatalFailure()) return;
   const PlanResult paper = plan(*p, paper_options());
   ASSERT_TRUE(paper) << paper.message;
   EXPECT_LT(r.plan->stats.motions, paper.plan->stats.motions);
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
-  const PlanStats& s = r.plan->stats;
-  std::cout << "[ sat16    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
-            << " crawls; planning " << s.time_ms.total << " ms; paper: " << paper.plan->stats.motions
-            << " motions; fallback: " << (r.fallback.empty() ? "none" : r.fallback) << "\n";
+  std::cout << "[ sat16    ] direct: " << motion_counts(r.plan->stats) << "; planning " << r.plan->stats.time_ms.total
+            << " ms; paper: " << paper.plan->stats.motions << " motions; fallback: " << fallback_text(r) << "\n";
 }
 
 // The direct planner with the path layer's landing filter in every attempt
@@ -460,18 +468,15 @@ TEST(PlannerExamples, Sat16DirectWithTheLandingFilterPlansAndVerifies) {
   GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
 #endif
   std::optional<Problem> p;
-  PlanOptions o;
-  o.planner = "direct";
+  PlanOptions o = direct_options();
   o.route.landing_filter = true;
   PlanResult r;
   plan_example_verified("sat16", o, p, r);
   if (HasFatalFailure()) return;
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
   EXPECT_EQ(r.fallback.find("with the landing filter"), std::string::npos) << "one attempt only: " << r.fallback;
-  const PlanStats& s = r.plan->stats;
-  std::cout << "[ sat16    ] direct, landing filter: " << s.motions << " motions: " << s.carries << " carries, "
-            << s.crawls << " crawls; planning " << s.time_ms.total << " ms; fallback: "
-            << (r.fallback.empty() ? "none" : r.fallback) << "\n";
+  std::cout << "[ sat16    ] direct, landing filter: " << motion_counts(r.plan->stats) << "; planning "
+            << r.plan->stats.time_ms.total << " ms; fallback: " << fallback_text(r) << "\n";
 }
 
 // End to end with the direct planner on the 28-cell example. A solar panel ('sol03') can
@@ -483,8 +488,7 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
   GTEST_SKIP() << "the 28-cell end-to-end plan runs in the Release suite only";
 #endif
   std::optional<Problem> p;
-  PlanOptions o;
-  o.planner = "direct";
+  const PlanOptions o = direct_options();
   PlanResult r;
   plan_example_verified("sat28", o, p, r);
   if (HasFatalFailure()) return;
@@ -505,9 +509,8 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
   const Configuration& then = replay->body_before(sol03_placed);
   EXPECT_NE(then.cell(then.find("sol02")).at, in_place) << "'sol03' left with 'sol02' in its way";
   const PlanStats& s = r.plan->stats;
-  std::cout << "[ sat28    ] direct: " << s.motions << " motions: " << s.carries << " carries, " << s.crawls
-            << " crawls; lower bound " << s.lower_bound_carries << " carries; planning " << s.time_ms.total
-            << " ms; fallback: " << (r.fallback.empty() ? "none" : r.fallback) << "\n";
+  std::cout << "[ sat28    ] direct: " << motion_counts(s) << "; lower bound " << s.lower_bound_carries
+            << " carries; planning " << s.time_ms.total << " ms; fallback: " << fallback_text(r) << "\n";
 }
 
 }  // namespace

@@ -420,28 +420,28 @@ StepOutcome MotionOracle::carry_of(const Site& base, const Site& grip, const std
 }
 
 bool MotionOracle::landing_docks_from(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation) {
+  const CellIndex b = body_.find(base.cell), x = body_.find(grip.cell);
+  if (b == kNoCell || x == kNoCell || b == x) return true;  // not a carry: its evaluation says why
+  const Cell& held = body_.cell(x);
+  const Dir landed = (orientation * held.orientation.inverse()).apply(grip.face);  // the grip's side after landing
   // A cell without a functional mesh is a cube to the sweep, the same in every orientation:
   // only the side the grip faces after landing matters, whichever face it is.
   std::string key;
-  if (const CellIndex x = body_.find(grip.cell); x != kNoCell && !body_.type_of(x).mesh_geometry) {
+  if (!body_.type_of(x).mesh_geometry) {
     key = "cube|";
     put_site(key, base);
-    key += to_string(at) + "|" +
-           std::string(to_string((orientation * body_.cell(x).orientation.inverse()).apply(grip.face)));
+    key += to_string(at) + "|" + std::string(to_string(landed));
   } else {
     key = carry_key(base, grip, {}, at, orientation, Joints::Zero());
   }
   if (auto it = docks_.find(key); it != docks_.end()) return it->second;
   const bool docks = [&] {
     try {
-      const CellIndex b = body_.find(base.cell), x = body_.find(grip.cell);
-      if (b == kNoCell || x == kNoCell || b == x) return true;  // not a carry: its evaluation says why
-      const Cell& held = body_.cell(x);
       LandingRequest r;
       r.base_cell = body_.cell(b).at;
       r.base_face = base.face;
       r.to_cell = at;
-      r.to_face = (orientation * held.orientation.inverse()).apply(grip.face);
+      r.to_face = landed;
       r.payload_landed.push_back(cell_pose(at, orientation));
       MotionScene scene;
       scene.world = world_.get();

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <functional>
 #include <limits>
 #include <map>
 #include <queue>
@@ -70,14 +69,13 @@ class Search {
   // With RouteOptions::landing_filter (single carries), some dock line from `base` must also
   // set the cell down in that landing clear of the body.
   bool carry_base(const Site& grip, const Site& base) const {
-    if (!opt_.landing_filter || group.size() != 1)
-      return carry_base_in(o_.body(), o_.reach(), group, at, landings, grip, base);
-    return carry_base_in(o_.body(), o_.reach(), group, at, landings, grip, base,
-                         [&](const Rotation& r) { return o_.landing_docks_from(base, grip, at, r); });
+    MotionOracle* const lands = opt_.landing_filter && group.size() == 1 ? &o_ : nullptr;
+    return carry_base_in(o_.body(), o_.reach(), group, at, landings, grip, base, lands);
   }
+  // `lands` (an oracle of `body`), when given: a landing counts only if its dock line clears.
   static bool carry_base_in(const Configuration& body, const ReachTable& reach, const std::vector<std::string>& group,
                             Vec3i at, const std::vector<Rotation>& landings, const Site& grip, const Site& base,
-                            const std::function<bool(const Rotation&)>& docks = {}) {
+                            MotionOracle* lands = nullptr) {
     if (std::find(group.begin(), group.end(), base.cell) != group.end()) return false;
     const CellIndex bi = body.find(base.cell), gi = body.find(grip.cell), ri = body.find(group.front());
     if (bi == kNoCell || gi == kNoCell || ri == kNoCell) return false;
@@ -88,7 +86,7 @@ class Search {
     for (const Rotation& r : landings) {
       const Rotation D = r * ref.orientation.inverse();
       if (reach.reachable(bat, base.face, at + D.apply(g.at - ref.at), D.apply(grip.face), true) &&
-          (!docks || docks(r)))
+          (!lands || lands->landing_docks_from(base, grip, at, r)))
         return true;
     }
     return false;
