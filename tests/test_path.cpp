@@ -10,6 +10,7 @@
 #include <cstring>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <string>
@@ -508,6 +509,44 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
   std::cout << "[ path     ] landing checks: " << ruled_out << " ruled out, " << allowed << " allowed\n";
 }
 
+// A random carry request, for the property tests below: a small body (a block, an L or a
+// slab), a cell the body holds together without, an empty target beside another cell, and
+// the arm docked at two free sites off that cell. Empty when the draw gives none.
+struct CarryCase {
+  std::vector<Cell> cells;
+  std::string held;
+  Vec3i at;
+  DockedState start;
+};
+std::optional<CarryCase> random_carry(std::mt19937_64& rng, int c) {
+  CarryCase k;
+  k.cells = c % 3 == 0 ? block(3, 3) : c % 3 == 1 ? ell(4, 3) : block(3, 2, 2);
+  const Configuration body = make_body(k.cells);
+  k.held = k.cells[rng() % k.cells.size()].id;
+  std::vector<bool> gone(body.size(), false);
+  gone[body.find(k.held)] = true;
+  if (!body.is_connected(gone)) return std::nullopt;
+  // A target: an empty position beside another cell, away from where the cell is.
+  std::vector<Vec3i> targets;
+  for (const Cell& cell : k.cells)
+    for (Dir d : kDirs) {
+      const Vec3i t = step(cell.at, d);
+      if (cell.id != k.held && !body.occupied(t)) targets.push_back(t);
+    }
+  k.at = targets[rng() % targets.size()];
+  MotionOracle start_oracle(body);
+  const std::vector<Site> free = free_sites(start_oracle, k.cells);
+  const Site a = free[rng() % free.size()];
+  const auto partners = start_oracle.crawl_targets(a, a);
+  if (partners.empty() || a.cell == k.held) return std::nullopt;
+  const Site b = partners[rng() % partners.size()];
+  if (b.cell == k.held) return std::nullopt;
+  const auto q = start_oracle.docked_posture(a, b);
+  if (!q) return std::nullopt;
+  k.start = DockedState{{a, b}, *q};
+  return k;
+}
+
 // RouteOptions::landing_filter: a search with it tries carries only from bases whose dock
 // line can set the cell down (landing_docks_from). Checked on carries in random bodies: every
 // route found with it is verified, and each of its carry steps starts from a base that the
@@ -518,30 +557,13 @@ TEST(Path, LandingFilterCarriesOnlyFromBasesThatCanLand) {
   const int cases = test_args::cases(16);
   int with = 0, without = 0, tried = 0;
   for (int c = 0; c < cases; ++c) {
-    const std::vector<Cell> cells = c % 3 == 0 ? block(3, 3) : c % 3 == 1 ? ell(4, 3) : block(3, 2, 2);
+    const auto k = random_carry(rng, c);
+    if (!k) continue;
+    const std::vector<Cell>& cells = k->cells;
     const Configuration body = make_body(cells);
-    const std::string held = cells[rng() % cells.size()].id;
-    std::vector<bool> gone(body.size(), false);
-    gone[body.find(held)] = true;
-    if (!body.is_connected(gone)) continue;
-    // A target: an empty position beside another cell, away from where the cell is.
-    std::vector<Vec3i> targets;
-    for (const Cell& cell : cells)
-      for (Dir d : kDirs) {
-        const Vec3i t = step(cell.at, d);
-        if (cell.id != held && !body.occupied(t)) targets.push_back(t);
-      }
-    const Vec3i at = targets[rng() % targets.size()];
-    MotionOracle start_oracle(body);
-    const std::vector<Site> free = free_sites(start_oracle, cells);
-    const Site a = free[rng() % free.size()];
-    const auto partners = start_oracle.crawl_targets(a, a);
-    if (partners.empty() || a.cell == held) continue;
-    const Site b = partners[rng() % partners.size()];
-    if (b.cell == held) continue;
-    const auto q = start_oracle.docked_posture(a, b);
-    if (!q) continue;
-    const DockedState s{{a, b}, *q};
+    const std::string& held = k->held;
+    const Vec3i at = k->at;
+    const DockedState& s = k->start;
     ++tried;
     RouteOptions filtered;
     filtered.landing_filter = true;
@@ -571,6 +593,49 @@ TEST(Path, LandingFilterCarriesOnlyFromBasesThatCanLand) {
   EXPECT_GT(with, 0);
   std::cout << "[ path     ] landing filter: " << with << " of " << tried << " carries planned with it, " << without
             << " without\n";
+}
+
+// A carry search that stops short of its evaluation budget gives the answer the same search
+// gives with a larger one: the budget only cuts a search off, it never steers it. The planner
+// relies on this when it retries a put-off task with a small budget
+// (PlanOptions::retry_evaluations): a failure within the small budget is final, only one that
+// used it all is tried again with the full one. Checked on random carries with the planner's
+// budgets (3 parks, 3000 evaluations) against small budgets drawn per case.
+TEST(Path, SmallerBudgetsOnlyCutSearchesShort) {
+  std::mt19937_64 rng(test_args::seed(0xb0d9e7ull));
+  const int cases = test_args::cases(16);
+  int compared = 0, cut = 0, routed = 0;
+  for (int c = 0; c < cases; ++c) {
+    const auto k = random_carry(rng, c);
+    if (!k) continue;
+    RouteOptions full;
+    full.max_parks = 3;
+    full.max_evaluations = 3000;
+    RouteOptions small = full;
+    small.max_evaluations = std::size_t{10} << (rng() % 5);  // 10 to 160
+    MotionOracle a(make_body(k->cells), {}, {}, 7), b(make_body(k->cells), {}, {}, 7);
+    const Route r_small = plan_carry(a, k->start, k->held, k->at, Rotation{}, small);
+    EXPECT_LE(r_small.evaluations, small.max_evaluations) << "case " << c;
+    if (r_small.evaluations >= small.max_evaluations) {
+      ++cut;
+      continue;
+    }
+    ++compared;
+    const Route r_full = plan_carry(b, k->start, k->held, k->at, Rotation{}, full);
+    EXPECT_EQ(r_small.failure, r_full.failure) << "case " << c << ": " << r_small.reason << " | " << r_full.reason;
+    EXPECT_EQ(r_small.evaluations, r_full.evaluations) << "case " << c;
+    ASSERT_EQ(r_small.steps.size(), r_full.steps.size()) << "case " << c;
+    for (std::size_t i = 0; i < r_small.steps.size(); ++i) {
+      const Step &x = r_small.steps[i], &y = r_full.steps[i];
+      EXPECT_TRUE(x.op == y.op && x.base == y.base && x.from == y.from && x.to == y.to &&
+                  x.joints.q == y.joints.q)
+          << "case " << c << ", step " << i;
+    }
+    if (r_small) ++routed;
+  }
+  EXPECT_GT(compared, 0);
+  std::cout << "[ path     ] smaller budgets: " << compared << " searches ended within them (" << routed
+            << " routed), each as with 3000 evaluations; " << cut << " used them all\n";
 }
 
 TEST(Path, BudgetAndStopAreHonoured) {
