@@ -444,20 +444,40 @@ std::string fallback_text(const PlanResult& r) { return r.fallback.empty() ? "no
 // so its verified plan has fewer motions than the paper's on the same problem. Its third
 // task has no route at first (a thruster beside the body); put off, it is routed once the
 // others have changed the body. (Release suite only, like the paper's sat16 run.)
+//
+// Its put-off tasks are retried with PlanOptions::retry_evaluations (300) while other tasks
+// route: the reports show such retries cut short at 300, each followed by a later search of
+// the same move, and no search past the full budget.
 TEST(PlannerExamples, Sat16DirectPlansWithFewerMotionsThanThePaper) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "the 16-cell end-to-end plan runs in the Release suite only";
 #endif
   std::optional<Problem> p;
   PlanResult r;
-  plan_example_verified("sat16", direct_options(), p, r);
+  PlanOptions o = direct_options();
+  std::vector<TaskProgress> reports;
+  o.progress = [&](const TaskProgress& t) { reports.push_back(t); };
+  plan_example_verified("sat16", o, p, r);
   if (HasFatalFailure()) return;
+  // The move of a report: its text without the leading "task N (".
+  const auto move_of = [](const TaskProgress& t) { return t.task.substr(t.task.find('(')); };
+  std::size_t cut_short = 0;
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    EXPECT_LE(reports[k].evaluations, o.route.max_evaluations) << reports[k].task;
+    if (reports[k].ok || reports[k].evaluations != o.retry_evaluations) continue;
+    ++cut_short;
+    const bool again = std::any_of(reports.begin() + static_cast<std::ptrdiff_t>(k) + 1, reports.end(),
+                                   [&](const TaskProgress& t) { return move_of(t) == move_of(reports[k]); });
+    EXPECT_TRUE(again) << reports[k].task << " was cut short and never searched again";
+  }
+  EXPECT_GT(cut_short, 0u);
   const PlanResult paper = plan(*p, paper_options());
   ASSERT_TRUE(paper) << paper.message;
   EXPECT_LT(r.plan->stats.motions, paper.plan->stats.motions);
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
   std::cout << "[ sat16    ] direct: " << motion_counts(r.plan->stats) << "; planning " << r.plan->stats.time_ms.total
-            << " ms; paper: " << paper.plan->stats.motions << " motions; fallback: " << fallback_text(r) << "\n";
+            << " ms; " << cut_short << " retries cut short; paper: " << paper.plan->stats.motions
+            << " motions; fallback: " << fallback_text(r) << "\n";
 }
 
 // The direct planner with the path layer's landing filter in every attempt

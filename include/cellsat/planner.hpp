@@ -70,6 +70,12 @@ struct PlanOptions {
   // which the 16-cell example needs (its melt carries reach across the whole plate).
   // route.landing_filter set: every direct attempt uses it, and there is no second one.
   RouteOptions route = default_route();
+  // The direct planner: a task put off after its search failed is tried again with at most
+  // this many motion evaluations while other tasks still route; one that needs more waits
+  // until none does, and then has route.max_evaluations again. A retry in a body that has not
+  // changed enough then costs this, not the full budget (docs/planners.md). 0: every search
+  // has the full budget.
+  std::size_t retry_evaluations = 300;
   static RouteOptions default_route() {
     RouteOptions r;
     r.max_parks = 3;

@@ -314,11 +314,20 @@ class Planner {
     std::vector<std::size_t> pending(tp.tasks.size());
     for (std::size_t j = 0; j < pending.size(); ++j) pending[j] = j;
     std::vector<int> deferred(tp.tasks.size(), 0);
+    // Retries are quick (PlanOptions::retry_evaluations): a task put off after a failed search
+    // is tried again with the small budget. A retry that used it all waits, uncounted, until a
+    // pass in which nothing routes, and then has the full budget once more. A retry that
+    // failed within the small budget is final: a search the budget does not cut short is the
+    // full search (Path.SmallerBudgetsOnlyCutSearchesShort).
+    const std::size_t full_budget = ro_.max_evaluations;
+    const std::size_t retry_budget =
+        defer && opt_.retry_evaluations > 0 ? std::min(opt_.retry_evaluations, full_budget) : full_budget;
+    std::vector<bool> quick(tp.tasks.size(), false);  // the task's next search has the small budget
     std::optional<PlanResult> put_off;  // the first deferred task's failure
     while (!pending.empty()) {
       std::vector<std::size_t> later;
       std::vector<bool> waiting(p_.initial.size(), false);  // cells with a task put off
-      bool advanced = false;
+      bool advanced = false, cut_short = false;
       for (std::size_t j : pending) {
         const Task& task = tp.tasks[j];
         const bool waits = std::any_of(task.moves.begin(), task.moves.end(),
@@ -327,10 +336,18 @@ class Planner {
           later.push_back(j);
           continue;
         }
+        ro_.max_evaluations = quick[j] ? retry_budget : full_budget;
         std::optional<PlanResult> f = route_task(task, at, out, r, search_joint);
+        ro_.max_evaluations = full_budget;
         if (stopped_ || timed_out_) return std::nullopt;
         if (!f) {
           advanced = true;
+          continue;
+        }
+        if (quick[j] && f->status == PlanStatus::no_route && last_route_evaluations_ >= retry_budget) {
+          cut_short = true;
+          for (const TaskMove& m : task.moves) waiting[m.cell] = true;
+          later.push_back(j);
           continue;
         }
         // A refusal that cost nothing (the body as it stands: the cell holds others
@@ -353,6 +370,7 @@ class Planner {
               avoid(m, at.state);
           }
           if (++deferred[j] > kDeferrals) return f;
+          quick[j] = retry_budget < full_budget;
         } else if (last_route_failure_ == PathFailure::no_landing && !task.group()) {
           // No base can set the cell down there while the body stands as it is: it waits
           // (another task may clear the way), and a re-plan avoids the move from here.
@@ -364,7 +382,12 @@ class Planner {
         if (ro_.stop()) return std::nullopt;
       }
       if (ro_.stop()) return std::nullopt;
-      if (!advanced && !later.empty()) return put_off;
+      if (!advanced && !later.empty()) {
+        if (!cut_short) return put_off;
+        // Nothing routed in this pass, and some retries were cut short: those get the full
+        // budget again.
+        std::fill(quick.begin(), quick.end(), false);
+      }
       pending = std::move(later);
     }
     return std::nullopt;
