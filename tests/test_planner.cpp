@@ -193,6 +193,27 @@ TEST(Planner, DeadlineIsHonoured) {
   EXPECT_NE(r.message.find("the time limit of 1e-09 s passed"), std::string::npos) << r.message;
 }
 
+// A stop (or deadline) that comes only after the last task was routed ends nothing: the
+// plan is whole, so it is returned, verified, with status ok. (The bench's sat28 run once
+// reached its 30 s limit just after its 38th and last task and reported no plan.)
+TEST(Planner, StopAfterTheLastTaskKeepsThePlan) {
+  const Problem p = small_problem();
+  PlanOptions o;
+  bool last_done = false;
+  o.progress = [&](const TaskProgress& t) { last_done = last_done || (t.ok && t.index + 1 == t.total); };
+  std::size_t asked_after = 0;
+  o.stop = [&] {
+    if (last_done) ++asked_after;
+    return last_done;
+  };
+  const PlanResult r = plan(p, o);
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  EXPECT_GT(asked_after, 0u) << "the planner did not ask after its last task; the test checks nothing";
+  EXPECT_EQ(r.tasks_done, r.tasks_total);
+  const VerifyReport v = verify(p, *r.plan);
+  EXPECT_TRUE(v) << to_string(v.violation->invariant) << ": " << v.violation->message;
+}
+
 // The property that matters: a plan is returned only as one the verifier, replaying it
 // from scratch, accepts; and the same seed gives the same plan (time_ms aside).
 TEST(Planner, SmallProblemPlanPassesVerify) {

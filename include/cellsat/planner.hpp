@@ -30,8 +30,8 @@ enum class PlanStatus : std::uint8_t {
   unknown_planner,  // PlanOptions::planner names no planner (see planner_names)
   no_tasks,         // the task planner found no task sequence (message: why)
   no_route,         // a task has no arm route within the budgets (message: which and why)
-  stopped,          // the stop callback asked to stop
-  time_limit,       // the deadline passed
+  stopped,          // the stop callback asked to stop (before the last task was routed)
+  time_limit,       // the deadline passed (before the last task was routed)
   internal,         // a bug: an exception or a check of our own failed (message: where)
 };
 std::string_view to_string(PlanStatus s);

@@ -246,7 +246,10 @@ class Planner {
     }
     if (failure) return *failure;
     const bool stopped = stopped_, timed_out = timed_out_;
-    if (stopped || timed_out) {
+    // A deadline or stop that comes after the last task was routed (the loop asks once more)
+    // does not throw the finished plan away.
+    const bool complete = r.tasks_done == r.tasks_total;
+    if ((stopped || timed_out) && !complete) {
       r.status = stopped ? PlanStatus::stopped : PlanStatus::time_limit;
       r.message = (stopped ? std::string("stopped") : "the time limit of " + seconds_text(opt_.time_limit_s) +
                                                           " s passed") +
