@@ -339,9 +339,8 @@ class Planner {
           later.push_back(j);
           continue;
         }
-        ro_.max_evaluations = quick[j] ? retry_budget : full_budget;
-        std::optional<PlanResult> f = route_task(task, at, out, r, search_joint);
-        ro_.max_evaluations = full_budget;
+        std::optional<PlanResult> f =
+            route_task(task, at, out, r, search_joint, quick[j] ? retry_budget : full_budget);
         if (stopped_ || timed_out_) return std::nullopt;
         if (!f) {
           advanced = true;
@@ -405,8 +404,9 @@ class Planner {
 
   // One task routed from `at` (its steps appended to `out`, counted in `r`); nullopt when
   // it was routed or planning was stopped, else the failure.
+  // Its search may spend at most `evaluations` motion evaluations.
   std::optional<PlanResult> route_task(const Task& task, Progress& at, Plan& out, PlanResult& r,
-                                       const JointPlanOptions& search_joint) {
+                                       const JointPlanOptions& search_joint, std::size_t evaluations) {
     BodyState& state = at.state;
     {
       const std::size_t i = r.tasks_done;  // the task's index in the whole plan
@@ -414,6 +414,8 @@ class Planner {
       const Clock::time_point task_t0 = Clock::now();
       const std::uint64_t task_seed = mix(opt_.seed ^ mix(i));
       MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach_);
+      RouteOptions budget = ro_;
+      budget.max_evaluations = evaluations;
       Route route;
       const TaskMove& held = task.moves[0];
       if (task.group()) {
@@ -423,9 +425,9 @@ class Planner {
         // only equivalent to the one the task planner assumed, so the landing orientation
         // asked for is that turn applied to where the reference really is.
         const Rotation turn = held.orientation * held.from_orientation.inverse();
-        route = plan_group_carry(oracle, at.docked, ids, held.to, turn * state.orientation[held.cell], ro_);
+        route = plan_group_carry(oracle, at.docked, ids, held.to, turn * state.orientation[held.cell], budget);
       } else {
-        route = plan_carry(oracle, at.docked, p_.initial.cell(held.cell).id, held.to, held.orientation, ro_);
+        route = plan_carry(oracle, at.docked, p_.initial.cell(held.cell).id, held.to, held.orientation, budget);
       }
       r.evaluations += route.evaluations;
       last_route_evaluations_ = route.evaluations;
