@@ -529,11 +529,30 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
   GTEST_SKIP() << "the 28-cell end-to-end plan runs in the Release suite only";
 #endif
   std::optional<Problem> p;
-  const PlanOptions o = direct_options();
+  PlanOptions o = direct_options();
+  std::vector<TaskProgress> reports;
+  o.progress = [&](const TaskProgress& t) { reports.push_back(t); };
   PlanResult r;
   plan_example_verified("sat28", o, p, r);
   if (HasFatalFailure()) return;
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
+  // A failed search is not made again in the same body. The reports that follow a failure
+  // with the same index (no task routed since, so the body and the arm are as they were)
+  // belong to one attempt here (sat28 plans in the first); once a task's search failed
+  // without being cut short at the small budget, each later report of that task in them
+  // spends no evaluation (its re-plans and retries meet the same search).
+  std::size_t not_repeated = 0;
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    const TaskProgress& failed = reports[k];
+    if (failed.ok || failed.evaluations == 0 || failed.evaluations == o.retry_evaluations) continue;
+    for (std::size_t l = k + 1; l < reports.size() && reports[l].index == failed.index; ++l) {
+      if (reports[l].task != failed.task) continue;
+      EXPECT_EQ(reports[l].evaluations, 0u) << failed.task << " was searched again in the body it failed in";
+      EXPECT_FALSE(reports[l].ok) << failed.task;
+      ++not_repeated;
+    }
+  }
+  EXPECT_GT(not_repeated, 0u);
   // The eviction: 'sol03' lands in place for good while 'sol02', which had been at
   // [3, 0, -1] before, is away from there (it comes back after: the verifier checked the
   // final body).
@@ -551,7 +570,8 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
   EXPECT_NE(then.cell(then.find("sol02")).at, in_place) << "'sol03' left with 'sol02' in its way";
   const PlanStats& s = r.plan->stats;
   std::cout << "[ sat28    ] direct: " << motion_counts(s) << "; lower bound " << s.lower_bound_carries
-            << " carries; planning " << s.time_ms.total << " ms; fallback: " << fallback_text(r) << "\n";
+            << " carries; planning " << s.time_ms.total << " ms; " << r.evaluations << " evaluations; "
+            << not_repeated << " searches not made again; fallback: " << fallback_text(r) << "\n";
 }
 
 }  // namespace

@@ -5,14 +5,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <exception>
 #include <iomanip>
 #include <locale>
+#include <map>
 #include <memory>
 #include <new>
 #include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "cellsat/task.hpp"
 
@@ -171,6 +174,7 @@ class Planner {
         r.tasks_done = 0;
         r.tasks_total = tp.tasks.size();
         unroutable_.clear();
+        failed_searches_.clear();
         evictions_.clear();
         evictions_planned_ = 0;
       }
@@ -214,6 +218,7 @@ class Planner {
     // on from the body as it stands, and if that fails too, it plans the whole problem from
     // the start (without the landing filter, as the paper planner runs).
     ro_.landing_filter = opt_.route.landing_filter;
+    failed_searches_.clear();
     if (going_on()) {
       const std::string first_failure = failure->message;
       if (TaskResult rest = plan_tasks_paper(here()); rest) {
@@ -224,6 +229,7 @@ class Planner {
       if (failure && failure->status == PlanStatus::no_route && !stopped_ && !timed_out_) {
         if (TaskResult all = plan_tasks_paper(p_); all) {
           at = initial;
+          failed_searches_.clear();
           out.steps.clear();
           out.placement = all.plan->placement;
           r.tasks_done = 0;
@@ -282,6 +288,28 @@ class Planner {
   PathFailure last_route_failure_ = PathFailure::none;
   std::shared_ptr<const ReachTable> reach_;
   std::vector<AvoidedMove> unroutable_;  // one-cell moves whose route search failed
+  // Task searches that failed without their budget cutting them short, by their moves
+  // (search_key), with how many tasks were done then. Within one attempt the body and the
+  // arm change only when a task routes, so while tasks_done is the same, the same search
+  // (same body, start, seed and options) would fail the same way: route_tasks takes its
+  // outcome from here instead of searching again. Cleared whenever the body is reset or
+  // the route options change.
+  struct FailedSearch {
+    std::size_t tasks_done;
+    PlanStatus status;
+    std::string message;
+    std::size_t evaluations;
+    PathFailure path_failure;
+    CellIndex stuck_on;
+  };
+  std::map<std::vector<std::int64_t>, FailedSearch> failed_searches_;
+  static std::vector<std::int64_t> search_key(const Task& task) {
+    std::vector<std::int64_t> key;
+    for (const TaskMove& m : task.moves)
+      key.insert(key.end(), {static_cast<std::int64_t>(m.cell), m.to.x, m.to.y, m.to.z, m.from_orientation.index(),
+                             m.orientation.index()});
+    return key;
+  }
   std::vector<Eviction> evictions_;      // cells found in the way of such a move
   std::size_t evictions_planned_ = 0;    // the first ones, which a re-plan has had
   CellIndex last_route_stuck_on_ = kNoCell;  // the cell most of its failed carries met backing out
@@ -339,12 +367,31 @@ class Planner {
           later.push_back(j);
           continue;
         }
-        std::optional<PlanResult> f =
-            route_task(task, at, out, r, search_joint, quick[j] ? retry_budget : full_budget);
-        if (stopped_ || timed_out_) return std::nullopt;
-        if (!f) {
-          advanced = true;
-          continue;
+        const std::size_t budget = quick[j] ? retry_budget : full_budget;
+        std::optional<PlanResult> f;
+        const std::vector<std::int64_t> key = search_key(task);
+        const auto seen = failed_searches_.find(key);
+        if (seen != failed_searches_.end() && seen->second.tasks_done == r.tasks_done) {
+          // Its outcome with this budget: the same failure, or cut short where the failed
+          // search went past the small budget (a search the budget does not cut short is
+          // the full search, Path.SmallerBudgetsOnlyCutSearchesShort).
+          f = r;
+          f->status = seen->second.status;
+          f->message = seen->second.message;
+          last_route_evaluations_ = seen->second.evaluations;
+          last_route_failure_ = seen->second.path_failure;
+          last_route_stuck_on_ = seen->second.stuck_on;
+          report_unchanged(task, r, seen->second.message);
+        } else {
+          f = route_task(task, at, out, r, search_joint, budget);
+          if (stopped_ || timed_out_) return std::nullopt;
+          if (!f) {
+            advanced = true;
+            continue;
+          }
+          if (f->status == PlanStatus::no_route && (budget == full_budget || last_route_evaluations_ < budget))
+            failed_searches_[key] = FailedSearch{r.tasks_done, f->status, f->message, last_route_evaluations_,
+                                                 last_route_failure_, last_route_stuck_on_};
         }
         if (quick[j] && f->status == PlanStatus::no_route && last_route_evaluations_ >= retry_budget) {
           cut_short = true;
@@ -400,6 +447,20 @@ class Planner {
     const AvoidedMove failed_move{m.cell, state.at[m.cell], m.to};
     if (std::find(unroutable_.begin(), unroutable_.end(), failed_move) == unroutable_.end())
       unroutable_.push_back(failed_move);
+  }
+
+  // The progress report of a task whose failure is taken from its last search (route_tasks):
+  // no evaluation, and the reason it failed then.
+  void report_unchanged(const Task& task, const PlanResult& r, const std::string& message) const {
+    if (!opt_.progress) return;
+    TaskProgress t;
+    t.index = r.tasks_done;
+    t.total = r.tasks_total;
+    t.task = task_text(p_, task, r.tasks_done);
+    const std::size_t head = t.task.size() + 2;  // the message is "<task>: <why>"
+    t.reason = "not searched again, the body is as it was when it failed: " +
+               (message.size() > head ? message.substr(head) : message);
+    opt_.progress(t);
   }
 
   // One task routed from `at` (its steps appended to `out`, counted in `r`); nullopt when
