@@ -284,8 +284,14 @@ class Planner {
   std::optional<Clock::time_point> deadline_;
   RouteOptions ro_;
   bool stopped_ = false, timed_out_ = false;
-  std::size_t last_route_evaluations_ = 0;  // of the last task route_task tried
-  PathFailure last_route_failure_ = PathFailure::none;
+  // What the last task route_task tried came to.
+  struct RouteOutcome {
+    std::size_t evaluations = 0;
+    PathFailure failure = PathFailure::none;
+    CellIndex stuck_on = kNoCell;  // the cell most of its failed carries met backing out
+    std::string why;               // when it failed: the reason (the failure's message after "<task>: ")
+  };
+  RouteOutcome last_route_;
   std::shared_ptr<const ReachTable> reach_;
   std::vector<AvoidedMove> unroutable_;  // one-cell moves whose route search failed
   // Task searches that failed without their budget cutting them short, by their moves
@@ -296,11 +302,7 @@ class Planner {
   // the route options change.
   struct FailedSearch {
     std::size_t tasks_done;
-    PlanStatus status;
-    std::string message;
-    std::size_t evaluations;
-    PathFailure path_failure;
-    CellIndex stuck_on;
+    RouteOutcome outcome;
   };
   std::map<std::vector<std::int64_t>, FailedSearch> failed_searches_;
   static std::vector<std::int64_t> search_key(const Task& task) {
@@ -312,7 +314,6 @@ class Planner {
   }
   std::vector<Eviction> evictions_;      // cells found in the way of such a move
   std::size_t evictions_planned_ = 0;    // the first ones, which a re-plan has had
-  CellIndex last_route_stuck_on_ = kNoCell;  // the cell most of its failed carries met backing out
 
   // Where planning stands: the body and the docked arm after the steps so far.
   struct Progress {
@@ -375,13 +376,11 @@ class Planner {
           // Its outcome with this budget: the same failure, or cut short where the failed
           // search went past the small budget (a search the budget does not cut short is
           // the full search, Path.SmallerBudgetsOnlyCutSearchesShort).
+          last_route_ = seen->second.outcome;
           f = r;
-          f->status = seen->second.status;
-          f->message = seen->second.message;
-          last_route_evaluations_ = seen->second.evaluations;
-          last_route_failure_ = seen->second.path_failure;
-          last_route_stuck_on_ = seen->second.stuck_on;
-          report_unchanged(task, r, seen->second.message);
+          f->status = PlanStatus::no_route;
+          f->message = task_text(p_, task, r.tasks_done) + ": " + last_route_.why;
+          report_unchanged(task, r);
         } else {
           f = route_task(task, at, out, r, search_joint, budget);
           if (stopped_ || timed_out_) return std::nullopt;
@@ -389,11 +388,10 @@ class Planner {
             advanced = true;
             continue;
           }
-          if (f->status == PlanStatus::no_route && (budget == full_budget || last_route_evaluations_ < budget))
-            failed_searches_[key] = FailedSearch{r.tasks_done, f->status, f->message, last_route_evaluations_,
-                                                 last_route_failure_, last_route_stuck_on_};
+          if (f->status == PlanStatus::no_route && (budget == full_budget || last_route_.evaluations < budget))
+            failed_searches_[key] = FailedSearch{r.tasks_done, last_route_};
         }
-        if (quick[j] && f->status == PlanStatus::no_route && last_route_evaluations_ >= retry_budget) {
+        if (quick[j] && f->status == PlanStatus::no_route && last_route_.evaluations >= retry_budget) {
           cut_short = true;
           for (const TaskMove& m : task.moves) waiting[m.cell] = true;
           later.push_back(j);
@@ -403,12 +401,12 @@ class Planner {
         // together, the target is taken) is waiting for other tasks; only searches that
         // failed count against the task's deferrals.
         if (f->status != PlanStatus::no_route || !defer || stopped_ || timed_out_) return f;
-        if (last_route_evaluations_ > 0) {
+        if (last_route_.evaluations > 0) {
           if (!task.group()) {
             // A cell in the way of every carry is moved aside in the next plan; a move that
             // fails otherwise (or again once that was tried) is avoided from where it starts.
             const TaskMove& m = task.moves[0];
-            const CellIndex y = last_route_stuck_on_;
+            const CellIndex y = last_route_.stuck_on;
             const Eviction aside{y, y == kNoCell ? Vec3i{} : at.state.at[y], m.cell};
             const auto known = std::find(evictions_.begin(), evictions_.end(), aside);
             const bool tried = known < evictions_.begin() + static_cast<std::ptrdiff_t>(evictions_planned_);
@@ -420,7 +418,7 @@ class Planner {
           }
           if (++deferred[j] > kDeferrals) return f;
           quick[j] = retry_budget < full_budget;
-        } else if (last_route_failure_ == PathFailure::no_landing && !task.group()) {
+        } else if (last_route_.failure == PathFailure::no_landing && !task.group()) {
           // No base can set the cell down there while the body stands as it is: it waits
           // (another task may clear the way), and a re-plan avoids the move from here.
           avoid(task.moves[0], at.state);
@@ -451,15 +449,13 @@ class Planner {
 
   // The progress report of a task whose failure is taken from its last search (route_tasks):
   // no evaluation, and the reason it failed then.
-  void report_unchanged(const Task& task, const PlanResult& r, const std::string& message) const {
+  void report_unchanged(const Task& task, const PlanResult& r) const {
     if (!opt_.progress) return;
     TaskProgress t;
     t.index = r.tasks_done;
     t.total = r.tasks_total;
     t.task = task_text(p_, task, r.tasks_done);
-    const std::size_t head = t.task.size() + 2;  // the message is "<task>: <why>"
-    t.reason = "not searched again, the body is as it was when it failed: " +
-               (message.size() > head ? message.substr(head) : message);
+    t.reason = "not searched again, the body is as it was when it failed: " + last_route_.why;
     opt_.progress(t);
   }
 
@@ -491,14 +487,12 @@ class Planner {
         route = plan_carry(oracle, at.docked, p_.initial.cell(held.cell).id, held.to, held.orientation, budget);
       }
       r.evaluations += route.evaluations;
-      last_route_evaluations_ = route.evaluations;
-      last_route_failure_ = route.failure;
-      last_route_stuck_on_ = kNoCell;
+      last_route_ = RouteOutcome{route.evaluations, route.failure, kNoCell, {}};
       std::size_t stuck_on_count = 0;
       for (const auto& [id, n] : oracle.carries_stuck_on())
         if (n > stuck_on_count) {
           stuck_on_count = n;
-          last_route_stuck_on_ = p_.initial.find(id);
+          last_route_.stuck_on = p_.initial.find(id);
         }
       const auto report = [&](bool ok, const std::string& why) {
         if (!opt_.progress) return;
@@ -517,10 +511,11 @@ class Planner {
       if (!route) {
         // Name the cell in the way, when the carries could not even leave.
         std::string why = route.reason;
-        if (last_route_stuck_on_ != kNoCell)
+        if (last_route_.stuck_on != kNoCell)
           why += "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '" +
-                 p_.initial.cell(last_route_stuck_on_).id + "'";
+                 p_.initial.cell(last_route_.stuck_on).id + "'";
         report(false, why);
+        last_route_.why = why;
         if (stopped_ || timed_out_) return std::nullopt;
         PlanResult f = r;
         f.status = PlanStatus::no_route;
