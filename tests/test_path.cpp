@@ -477,6 +477,8 @@ TEST(Path, CarryDockFailuresAreRefusedFromEveryStart) {
 // landing_docks_from is exact where it says no: every carry it rules out (base, grip,
 // landing) fails when evaluated, from each docking posture at the grip. It is what lets
 // plan_carry refuse a landing (PathFailure::no_landing) without spending an evaluation.
+// Each "no" also names the body cells its dock lines met (landings_met), which the planner
+// moves out of the way: only a "no" adds to them, never the held cell, and some do name one.
 TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
   const std::vector<Cell> cells = block(4, 3);
   MotionOracle o(make_body(cells), {}, {}, 11);
@@ -487,7 +489,7 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
     for (Dir d : kDirs)
       if (cell.id != held && o.free_site(Site{cell.id, d})) free.push_back(Site{cell.id, d});
   const Rotation turn = body.cell(body.find(held)).orientation;
-  std::size_t ruled_out = 0, allowed = 0;
+  std::size_t ruled_out = 0, allowed = 0, named_by_no = 0;
   for (const Vec3i at : {Vec3i{1, 1, 1}, Vec3i{0, 0, 1}, Vec3i{2, 0, -1}, Vec3i{4, 1, 0}}) {
     for (const Site& base : free)
       for (Dir g : kDirs) {
@@ -495,8 +497,16 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
         if (!o.free_site(grip) || !o.reach().reachable(body.cell(body.find(base.cell)).at, base.face,
                                                         body.cell(body.find(held)).at, g))
           continue;
+        const std::map<std::string, std::size_t> met_before = o.landings_met();
         const bool docks = o.landing_docks_from(base, grip, at, turn);
         (docks ? allowed : ruled_out)++;
+        if (docks) EXPECT_EQ(o.landings_met(), met_before) << "a landing that docks named a cell in its way";
+        for (const auto& [id, n] : o.landings_met()) {
+          EXPECT_NE(body.find(id), kNoCell) << id;
+          EXPECT_NE(id, held) << "the held cell is in the way of its own landing";
+          const auto was = met_before.find(id);
+          if (n > (was == met_before.end() ? 0 : was->second)) named_by_no += !docks;
+        }
         if (docks || ruled_out > 12) continue;
         const auto q = o.docked_posture(base, grip);
         if (!q) continue;
@@ -506,7 +516,9 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
   }
   EXPECT_GT(ruled_out, 0u);
   EXPECT_GT(allowed, 0u);
-  std::cout << "[ path     ] landing checks: " << ruled_out << " ruled out, " << allowed << " allowed\n";
+  EXPECT_GT(named_by_no, 0u);
+  std::cout << "[ path     ] landing checks: " << ruled_out << " ruled out (" << named_by_no
+            << " naming a cell in the way), " << allowed << " allowed\n";
 }
 
 // A random carry request, for the property tests below: a small body (a block, an L or a

@@ -415,6 +415,58 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
   std::cout << "\n";
 }
 
+// When no base can set a cell down because a body cell stands in the way of the dock lines
+// (PathFailure::no_landing), the failure names that cell, and the next plan moves it aside
+// first (an eviction), as for a cell met backing out. Before, the move was only avoided
+// from where its cell stood, and the re-plans moved the blocked cell about instead. Case
+// 17 of the generated problems above (16 cells) meets this at its ninth task: 'c4' cannot
+// be set down, 320 of the dock lines meet 'c2'; the re-plan's eviction of 'c2' is named in
+// PlanResult::fallback. (Measured: 79 motions with the eviction, 135 without; Release
+// suite only, about 12 s.)
+TEST(Planner, ACellInTheWayOfALandingIsMovedAside) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "a 16-cell end-to-end plan runs in the Release suite only";
+#endif
+  constexpr int kCase = 17;
+  std::mt19937_64 rng(0x5eedca5eull);
+  std::optional<Problem> p;
+  for (int c = 0; c <= kCase; ++c) {
+    p = random_problems::random_problem(rng, 8 + static_cast<std::size_t>(c % 9), c % 2 == 0);
+    if (!p || !random_problems::dock_arm(rng, *p)) p.reset();
+  }
+  ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
+  PlanOptions po;
+  po.planner = "direct";
+  po.seed = kCase + 1;
+  po.time_limit_s = 120.0;
+  std::vector<TaskProgress> heard;
+  po.progress = [&](const TaskProgress& t) { heard.push_back(t); };
+  const PlanResult r = plan(*p, po);
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  const VerifyReport v = verify(*p, *r.plan);
+  EXPECT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  std::size_t named = 0;
+  for (std::size_t k = 0; k < heard.size(); ++k) {
+    const std::string& why = heard[k].reason;
+    const std::string mark = " of the dock lines met '";
+    const auto at = why.find(mark);
+    if (heard[k].ok || at == std::string::npos || why.find("not searched again") != std::string::npos) continue;
+    ++named;
+    const std::string in_the_way = why.substr(at + mark.size(), why.find('\'', at + mark.size()) - at - mark.size());
+    // The next task that routes is the cell in the way, stepping aside.
+    const auto next = std::find_if(heard.begin() + static_cast<std::ptrdiff_t>(k) + 1, heard.end(),
+                                   [](const TaskProgress& t) { return t.ok; });
+    ASSERT_NE(next, heard.end());
+    EXPECT_NE(next->task.find("'" + in_the_way + "' from"), std::string::npos)
+        << heard[k].task << ": " << why << "; next routed: " << next->task;
+  }
+  EXPECT_GT(named, 0u) << "no landing was refused with a cell in its way";
+  EXPECT_NE(r.fallback.find("out of the way: 'c2' for 'c4'"), std::string::npos) << r.fallback;
+  std::cout << "[ planner  ] case " << kCase << ": " << r.plan->stats.motions << " motions, " << named
+            << " landing(s) refused with a cell in the way\n";
+}
+
 // End to end on the 16-cell example: task, path and joint planning with collision checks,
 // and the plan the verifier accepts. (Minutes in Release; skipped under the sanitizers.)
 TEST(PlannerExamples, Sat16PlansAndVerifies) {

@@ -323,6 +323,8 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
 // only orders them and fixes the key), so false means every carry from that base to that
 // landing fails there; plan_carry asks before it spends any motion evaluation
 // (PathFailure::no_landing). An internal error answers true (an evaluation then reports it).
+// `met`, when given and the answer is false, gets the id of the body cell each dock line's
+// first contact was with (a link's or a carried cell's), one entry per line that met one.
 struct LandingRequest {
   Vec3i base_cell;
   Dir base_face = Dir::pz;
@@ -331,6 +333,6 @@ struct LandingRequest {
   std::vector<Eigen::Isometry3d> payload_landed;  // the carried cells' world poses after landing
 };
 bool landing_docks(const ArmModel& arm, const LandingRequest& request, const MotionScene& scene,
-                   const JointPlanOptions& options = {});
+                   const JointPlanOptions& options = {}, std::vector<std::string>* met = nullptr);
 
 }  // namespace cellsat

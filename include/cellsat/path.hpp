@@ -105,6 +105,10 @@ class MotionOracle {
   // evaluations of this oracle failed because every candidate's separate phase (the carried
   // cell or a link backing out) met that cell. A planner can move such a cell out of the way.
   const std::map<std::string, std::size_t>& carries_stuck_on() const { return stuck_on_; }
+  // The body cells in the way of landings: for each cell id, how many dock lines that
+  // landing_docks_from found blocked (each answer that was false, cached or not) met that
+  // cell first. A planner can move such a cell out of the way of a landing no base can make.
+  const std::map<std::string, std::size_t>& landings_met() const { return landings_met_; }
   // The reach radius: the largest distance between a base site's centre and the centre of
   // a site it reaches (ReachTable::sites()), in cell units.
   double reach_radius() const { return reach_radius_; }
@@ -212,7 +216,12 @@ class MotionOracle {
   // start posture fails the same way, so it is answered without an evaluation. Carries the
   // same, by base, grip, landing and the end's roll there (the grip's docking key).
   std::map<std::string, StepOutcome> dock_fails_;
-  std::map<std::string, bool> docks_;  // landing_docks_from, by carry key (start zero)
+  struct LandingDocks {
+    bool docks = true;
+    std::vector<std::string> met;  // when not: the body cells its dock lines met
+  };
+  std::map<std::string, LandingDocks> docks_;  // landing_docks_from, by carry key (start zero)
+  std::map<std::string, std::size_t> landings_met_;
   // hops_to's graph, built on first use: for each site index, the free sites linked to it.
   mutable std::vector<std::vector<int>> site_links_;
   mutable bool site_links_built_ = false;

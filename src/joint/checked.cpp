@@ -186,7 +186,7 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
 }
 
 bool landing_docks(const ArmModel& arm, const LandingRequest& req, const MotionScene& scene,
-                   const JointPlanOptions& options) {
+                   const JointPlanOptions& options, std::vector<std::string>* met) {
   try {
     if (!scene.world || (!scene.load_ids.empty() && scene.load_ids.size() != req.payload_landed.size())) return true;
     const Eigen::Isometry3d B = site_frame(req.base_cell, req.base_face);
@@ -204,7 +204,9 @@ bool landing_docks(const ArmModel& arm, const LandingRequest& req, const MotionS
       if (!rows) continue;
       m.load = carried(scene, in_end);
       m.rows = &*rows;
-      if (!check_sweep(*scene.world, m).contact) return true;
+      const SweepResult sweep = check_sweep(*scene.world, m);
+      if (!sweep.contact) return true;
+      if (met && sweep.contact->cell != kNoWorldCell) met->push_back(scene.world->id(sweep.contact->cell));
     }
     return false;
   } catch (...) {

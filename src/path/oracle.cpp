@@ -434,8 +434,13 @@ bool MotionOracle::landing_docks_from(const Site& base, const Site& grip, Vec3i 
   } else {
     key = carry_key(base, grip, {}, at, orientation, Joints::Zero());
   }
-  if (auto it = docks_.find(key); it != docks_.end()) return it->second;
-  const bool docks = [&] {
+  const auto answer = [&](const LandingDocks& d) {
+    for (const std::string& id : d.met) ++landings_met_[id];
+    return d.docks;
+  };
+  if (auto it = docks_.find(key); it != docks_.end()) return answer(it->second);
+  LandingDocks d;
+  d.docks = [&] {
     try {
       LandingRequest r;
       r.base_cell = body_.cell(b).at;
@@ -449,13 +454,13 @@ bool MotionOracle::landing_docks_from(const Site& base, const Site& grip, Vec3i 
       scene.load_ids.push_back(held.id);
       scene.load_meshes.push_back(body_.type_of(x).mesh_geometry);
       const WithoutCells without(*world_, body_, {x});
-      return landing_docks(arm_, r, scene, options_);
+      return landing_docks(arm_, r, scene, options_, &d.met);
     } catch (...) {
       return true;
     }
   }();
-  docks_.emplace(std::move(key), docks);
-  return docks;
+  if (d.docks) d.met.clear();
+  return answer(docks_.emplace(std::move(key), std::move(d)).first->second);
 }
 
 StepOutcome MotionOracle::reevaluate(const Step& step, const Joints& start, CandidatePick pick) {

@@ -204,9 +204,15 @@ class Planner {
       }
       if (!failure) {
         std::string how;
-        if (replans > 0)
+        if (replans > 0) {
           how = "the direct task planner planned again from where its tasks stalled (" + std::to_string(replans) +
-                (replans == 1 ? " time)" : " times)");
+                (replans == 1 ? " time" : " times");
+          // Which cells those plans moved out of another's way (the evictions they had), in the order found.
+          for (std::size_t k = 0; k < evictions_planned_; ++k)
+            how += (k == 0 ? "; out of the way: '" : ", '") + p_.initial.cell(evictions_[k].cell).id + "' for '" +
+                   p_.initial.cell(evictions_[k].blocked).id + "'";
+          how += ")";
+        }
         if (attempt > 0)
           how = "the direct plan's " + first_attempt + "; planned again from the start with the landing filter" +
                 (how.empty() ? "" : ": " + how);
@@ -288,7 +294,9 @@ class Planner {
   struct RouteOutcome {
     std::size_t evaluations = 0;
     PathFailure failure = PathFailure::none;
-    CellIndex stuck_on = kNoCell;  // the cell most of its failed carries met backing out
+    // The cell in the way: the one most of its failed carries met backing out, or, when no
+    // base could set the cell down (no_landing), the one its dock lines met most.
+    CellIndex stuck_on = kNoCell;
     std::string why;               // when it failed: the reason (the failure's message after "<task>: ")
   };
   RouteOutcome last_route_;
@@ -402,26 +410,17 @@ class Planner {
         // failed count against the task's deferrals.
         if (f->status != PlanStatus::no_route || !defer || stopped_ || timed_out_) return f;
         if (last_route_.evaluations > 0) {
-          if (!task.group()) {
-            // A cell in the way of every carry is moved aside in the next plan; a move that
-            // fails otherwise (or again once that was tried) is avoided from where it starts.
-            const TaskMove& m = task.moves[0];
-            const CellIndex y = last_route_.stuck_on;
-            const Eviction aside{y, y == kNoCell ? Vec3i{} : at.state.at[y], m.cell};
-            const auto known = std::find(evictions_.begin(), evictions_.end(), aside);
-            const bool tried = known < evictions_.begin() + static_cast<std::ptrdiff_t>(evictions_planned_);
-            const bool evictable = y != kNoCell && y != m.cell;
-            if (evictable && known == evictions_.end())
-              evictions_.push_back(aside);
-            else if (!evictable || tried)
-              avoid(m, at.state);
-          }
+          // A cell in the way of every carry is moved aside in the next plan; a move that
+          // fails otherwise (or again once that was tried) is avoided from where it starts.
+          if (!task.group()) evict_or_avoid(task.moves[0], at.state);
           if (++deferred[j] > kDeferrals) return f;
           quick[j] = retry_budget < full_budget;
         } else if (last_route_.failure == PathFailure::no_landing && !task.group()) {
           // No base can set the cell down there while the body stands as it is: it waits
-          // (another task may clear the way), and a re-plan avoids the move from here.
-          avoid(task.moves[0], at.state);
+          // (another task may clear the way), and the next plan moves the cell most in the
+          // way of its dock lines aside; when there is none, or that was tried, a re-plan
+          // avoids the move from here.
+          evict_or_avoid(task.moves[0], at.state);
         }
         if (!put_off) put_off = f;
         for (const TaskMove& m : task.moves) waiting[m.cell] = true;
@@ -438,6 +437,22 @@ class Planner {
       pending = std::move(later);
     }
     return std::nullopt;
+  }
+
+  // The cell in the way of the last route (last_route_.stuck_on), if there is one, is moved
+  // aside in the next plan (an eviction); when there is none, or the eviction was planned
+  // once already, the move is avoided from where its cell stands. An eviction known but
+  // not yet planned changes nothing.
+  void evict_or_avoid(const TaskMove& m, const BodyState& state) {
+    const CellIndex y = last_route_.stuck_on;
+    const Eviction aside{y, y == kNoCell ? Vec3i{} : state.at[y], m.cell};
+    const auto known = std::find(evictions_.begin(), evictions_.end(), aside);
+    const bool tried = known < evictions_.begin() + static_cast<std::ptrdiff_t>(evictions_planned_);
+    const bool evictable = y != kNoCell && y != m.cell;
+    if (evictable && known == evictions_.end())
+      evictions_.push_back(aside);
+    else if (!evictable || tried)
+      avoid(m, state);
   }
 
   // Re-plans avoid the move `m` from where its cell stands in `state`.
@@ -489,7 +504,8 @@ class Planner {
       r.evaluations += route.evaluations;
       last_route_ = RouteOutcome{route.evaluations, route.failure, kNoCell, {}};
       std::size_t stuck_on_count = 0;
-      for (const auto& [id, n] : oracle.carries_stuck_on())
+      const bool landing = route.failure == PathFailure::no_landing;
+      for (const auto& [id, n] : landing ? oracle.landings_met() : oracle.carries_stuck_on())
         if (n > stuck_on_count) {
           stuck_on_count = n;
           last_route_.stuck_on = p_.initial.find(id);
@@ -512,7 +528,8 @@ class Planner {
         // Name the cell in the way, when the carries could not even leave.
         std::string why = route.reason;
         if (last_route_.stuck_on != kNoCell)
-          why += "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '" +
+          why += (landing ? "; " + std::to_string(stuck_on_count) + " of the dock lines met '"
+                          : "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '") +
                  p_.initial.cell(last_route_.stuck_on).id + "'";
         report(false, why);
         last_route_.why = why;
