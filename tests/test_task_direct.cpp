@@ -314,6 +314,34 @@ TEST(TaskDirect, SwapNeedsOnePark) {
   EXPECT_EQ(independent_check(p, *r.plan), "");
 }
 
+// A solar panel's plates stand out beside its functional faces, so on its dock line into
+// its target they sweep the positions diagonal to it along the line. Here the panel's
+// target [1, 0, 1] has one way in, from above, and the controller `b` is to land at
+// [2, 0, 2], beside that way in. `b` is nearer the arm's last position, so by distance it
+// would go first and leave the panel no way in; the panel must go first.
+TEST(TaskDirect, APanelLandsBeforeItsWayInCloses) {
+  using plan_builder::make_cell;
+  const Rotation plates_along_y = *Rotation::from_axes(Dir::pz, Dir::py);  // functional faces ±y
+  const std::vector<Cell> stay = {
+      make_cell("k0", "controller", {0, 0, 0}), make_cell("k1", "controller", {1, 0, 0}),
+      make_cell("k2", "controller", {2, 0, 0}), make_cell("s1", "power", {1, 1, 0}),
+      make_cell("s2", "power", {1, -1, 0}),     make_cell("s3", "power", {1, 1, 1}),
+      make_cell("s4", "power", {1, -1, 1}),     make_cell("s5", "power", {2, 1, 1}),
+      make_cell("s6", "power", {2, 1, 2})};
+  std::vector<Cell> initial = stay, expected = stay;
+  initial.push_back(make_cell("b", "controller", {-1, 0, 0}));
+  initial.push_back(make_cell("p", "solar_panel", {3, 0, 0}, plates_along_y));
+  expected.push_back(make_cell("b", "controller", {2, 0, 2}));
+  expected.push_back(make_cell("p", "solar_panel", {1, 0, 1}));  // plates along x: [0|2, 0, 1] stay empty
+  const Problem p =
+      plan_builder::make_problem(plan_builder::make_body(initial), plan_builder::make_body(expected), PlacementMode::fixed);
+  const TaskResult r = plan_tasks_direct(p);
+  ASSERT_TRUE(r) << (r.failure ? r.failure->message : "");
+  ASSERT_EQ(r.plan->tasks.size(), 2u);
+  EXPECT_EQ(p.initial.cell(r.plan->tasks[0].moves[0].cell).id, "p") << "the controller closed the panel's way in";
+  EXPECT_EQ(independent_check(p, *r.plan), "");
+}
+
 // A thruster turned the wrong way turns in place: one carry back to its own position.
 TEST(TaskDirect, WrongOrientationTurnsInPlace) {
   using plan_builder::make_cell;

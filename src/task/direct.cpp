@@ -12,7 +12,8 @@
 // 4. Order: repeatedly, among the moves whose cell is not an articulation point of the body,
 //    whose target is empty and whose landing keeps every functional face clear and
 //    connects to the rest, the one nearest to the previous move's end (then the shorter
-//    carry, then the lower cell index). With none: a cell takes another free target of its
+//    carry, then the lower cell index); before distance, moves the arm can make (grippable)
+//    and moves that close no other target's last way in (lanes_closed). With none: a cell takes another free target of its
 //    type (assignment swap); with none either, a park: some movable cell goes to a free
 //    non-target position next to the body, the park that makes the most direct moves valid.
 // 5. A step budget per placement; then the next placement; then the paper planner.
@@ -310,12 +311,54 @@ class Direct {
       const CellIndex d = occupant(x);
       return d == kNoCell || d == c;
     };
-    bool grip = false, leave = false;
+    bool grip = false;
+    for (Dir w : kDirs) grip = grip || (interface(c, state_.orientation[c], w) && empty(step(state_.at[c], w)));
+    return grip && has_lane(c, q, o, empty);
+  }
+
+  // Whether c could come into q in orientation o along a dock line: the arm holds c by an
+  // interface that faces an empty position w after landing, and c enters q from w. A type
+  // with a functional mesh (a panel's plates, a dish) carries it beside its functional
+  // faces, at right angles to the line: on the way in it sweeps the position beside w in
+  // that direction (diagonal to q), which must be empty too. (The path layer's dock check,
+  // MotionOracle::landing_docks_from, is the exact test; this is its lattice shadow.)
+  template <class Empty>
+  bool has_lane(CellIndex c, Vec3i q, const Rotation& o, const Empty& empty) const {
+    const CellType& type = type_of(c);
     for (Dir w : kDirs) {
-      grip = grip || (interface(c, state_.orientation[c], w) && empty(step(state_.at[c], w)));
-      leave = leave || (interface(c, o, w) && empty(step(q, w)));
+      if (!interface(c, o, w) || !empty(step(q, w))) continue;
+      bool clear = true;
+      if (type.mesh_geometry)
+        for (Dir f : kDirs)
+          if (f != w && f != opposite(w) && !interface(c, o, f) && !empty(step(step(q, w), f))) clear = false;
+      if (clear) return true;
     }
-    return grip && leave;
+    return false;
+  }
+
+  // How many cells not in place would lose their last lane into their target (has_lane)
+  // if c went to q now: such a target can take its cell only after a cell beside it moves
+  // away again.
+  std::size_t lanes_closed(CellIndex c, Vec3i q, const std::vector<CellIndex>& filled_by) const {
+    const Vec3i from = state_.at[c];
+    std::size_t closed = 0;
+    for (int dx = -2; dx <= 2; ++dx)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dz = -2; dz <= 2; ++dz) {
+          if (std::abs(dx) + std::abs(dy) + std::abs(dz) > 2 || (dx == 0 && dy == 0 && dz == 0)) continue;
+          const Vec3i t{q.x + dx, q.y + dy, q.z + dz};
+          auto it = target_at_.find(t);
+          if (it == target_at_.end()) continue;
+          const CellIndex d = filled_by[it->second];
+          if (d == kNoCell || d == c || done(d)) continue;
+          auto now = [&](Vec3i x) {
+            const CellIndex o = occupant(x);
+            return o == kNoCell || o == d;
+          };
+          auto after = [&](Vec3i x) { return x != q && (x == from || now(x)); };
+          if (has_lane(d, t, trot_[goal_[d]], now) && !has_lane(d, t, trot_[goal_[d]], after)) ++closed;
+        }
+    return closed;
   }
 
   void push(CellIndex c, Vec3i q, const Rotation& o, TaskPhase phase) {
@@ -353,13 +396,15 @@ class Direct {
   }
 
   bool direct_move() {
-    std::optional<std::tuple<bool, bool, Score>> best;
+    std::optional<std::tuple<bool, bool, std::size_t, Score>> best;
     CellIndex pick = kNoCell;
+    const std::vector<CellIndex> by = filled_by();
     for (CellIndex c = 0; c < goal_.size(); ++c) {
       if (done(c)) continue;
       const CellIndex e = goal_[c];
       if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) continue;
-      const auto s = std::make_tuple(!freed(c), !grippable(c, tpos_[e], trot_[e]), score(c, tpos_[e]));
+      const auto s = std::make_tuple(!freed(c), !grippable(c, tpos_[e], trot_[e]), lanes_closed(c, tpos_[e], by),
+                                     score(c, tpos_[e]));
       if (!best || s < *best) {
         best = s;
         pick = c;
