@@ -265,6 +265,11 @@ class Direct {
     auto it = occ_.find(q);
     return it == occ_.end() ? kNoCell : it->second;
   }
+  // Whether x is empty, or where c itself stands (it leaves when it moves).
+  bool empty_for(CellIndex c, Vec3i x) const {
+    const CellIndex d = occupant(x);
+    return d == kNoCell || d == c;
+  }
   const CellType& type_of(CellIndex c) const { return p_.initial.type_of(c); }
   bool interface(CellIndex c, const Rotation& o, Dir world) const {
     return type_of(c).has_interface(o.inverse().apply(world));
@@ -302,15 +307,11 @@ class Direct {
   }
 
   // Whether the arm can hold c by a free face now (an interface facing an empty position),
-  // and its moving end faces no cell after c lands at q in o (some interface of c faces an
-  // empty position there). A move without them has no carry in the path layer (a solar
+  // and it has a way into q in o (has_lane). A move without them has no carry in the path layer (a solar
   // panel in the middle of a plate has no free face but its panel), so moves with them go
   // first; as a hard rule it stalled the task search on half the random problems.
   bool grippable(CellIndex c, Vec3i q, const Rotation& o) const {
-    auto empty = [&](Vec3i x) {
-      const CellIndex d = occupant(x);
-      return d == kNoCell || d == c;
-    };
+    auto empty = [&](Vec3i x) { return empty_for(c, x); };
     bool grip = false;
     for (Dir w : kDirs) grip = grip || (interface(c, state_.orientation[c], w) && empty(step(state_.at[c], w)));
     return grip && has_lane(c, q, o, empty);
@@ -351,10 +352,7 @@ class Direct {
           if (it == target_at_.end()) continue;
           const CellIndex d = filled_by[it->second];
           if (d == kNoCell || d == c || done(d)) continue;
-          auto now = [&](Vec3i x) {
-            const CellIndex o = occupant(x);
-            return o == kNoCell || o == d;
-          };
+          auto now = [&](Vec3i x) { return empty_for(d, x); };
           auto after = [&](Vec3i x) { return x != q && (x == from || now(x)); };
           if (has_lane(d, t, trot_[goal_[d]], now) && !has_lane(d, t, trot_[goal_[d]], after)) ++closed;
         }
