@@ -133,8 +133,9 @@ TEST(ArmFk, DocksAtAcceptsTheFourInFaceAxes) {
 }
 
 // T_BE = Rz(θ1) Tz(L1) Rx(θ2) Tz(L2) Rx(θ3) Tz(L3) Rx(θ4) Tz(L4) Rz(θ5), as a plain
-// product of 4x4 matrices, agrees with forward() on seeded random joints; the joint
-// points are the partial products' origins.
+// product of 4x4 matrices, agrees with forward() on seeded random joints (forward() is
+// written out in closed form, so this is its definition); the joint points are the partial
+// products' origins and the link frames the partial products at each link's start.
 TEST(ArmFk, AgreesWithMatrixProduct) {
   const ArmModel arm;
   const auto& L = arm.link_lengths;
@@ -152,6 +153,11 @@ TEST(ArmFk, AgreesWithMatrixProduct) {
     EXPECT_TRUE(pose.points[2].isApprox(p2.block<3, 1>(0, 3), 1e-12));
     EXPECT_TRUE(pose.points[3].isApprox(p3.block<3, 1>(0, 3), 1e-12));
     EXPECT_TRUE(pose.points[4].isApprox(p4.block<3, 1>(0, 3), 1e-12));
+    EXPECT_TRUE(pose.points[0].isZero(0.0));
+    EXPECT_TRUE(pose.link_frames[0].matrix().isApprox(Rz(q[0]), 1e-12));
+    EXPECT_TRUE(pose.link_frames[1].matrix().isApprox(p1 * Rx(q[1]), 1e-12));
+    EXPECT_TRUE(pose.link_frames[2].matrix().isApprox(p2 * Rx(q[2]), 1e-12));
+    EXPECT_TRUE(pose.link_frames[3].matrix().isApprox(p3 * Rx(q[3]), 1e-12));
   }
 }
 

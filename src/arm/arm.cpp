@@ -4,39 +4,44 @@
 
 namespace cellsat {
 
-namespace {
-Eigen::Isometry3d rz(double a) {
-  return Eigen::Isometry3d(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
-}
-Eigen::Isometry3d rx(double a) {
-  return Eigen::Isometry3d(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()));
-}
-Eigen::Isometry3d tz(double d) {
-  return Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, d));
-}
-}  // namespace
-
+// T_BE = Rz(θ1) Tz(L1) Rx(θ2) Tz(L2) Rx(θ3) Tz(L3) Rx(θ4) Tz(L4) Rz(θ5), in closed form: the
+// three pitch joints turn about the same (link-local) x axis, so after the base yaw the
+// chain is planar and link k's frame is Rz(θ1) Rx(θ2 + … + θk+1). Forward kinematics runs for
+// every row of every motion a search evaluates (about a fifth of planning time with the
+// product of nine isometries), so it is written out.
 ArmPose forward(const ArmModel& arm, const Joints& q) {
   const auto& L = arm.link_lengths;
   ArmPose p;
-  Eigen::Isometry3d t = rz(q[0]);
-  p.points[0] = t.translation();
-  p.link_frames[0] = t;
-  t = t * tz(L[0]);
-  p.points[1] = t.translation();
-  t = t * rx(q[1]);
-  p.link_frames[1] = t;
-  t = t * tz(L[1]);
-  p.points[2] = t.translation();
-  t = t * rx(q[2]);
-  p.link_frames[2] = t;
-  t = t * tz(L[2]);
-  p.points[3] = t.translation();
-  t = t * rx(q[3]);
-  p.link_frames[3] = t;
-  t = t * tz(L[3]);
-  p.points[4] = t.translation();
-  p.end = t * rz(q[4]);
+  const double c0 = std::cos(q(0)), s0 = std::sin(q(0));
+  // R0 Rx(a) = [c0, -s0 ca, s0 sa; s0, c0 ca, -c0 sa; 0, sa, ca].
+  const auto pitched = [&](double a) {
+    const double ca = std::cos(a), sa = std::sin(a);
+    Eigen::Matrix3d m;
+    m << c0, -s0 * ca, s0 * sa,  //
+        s0, c0 * ca, -c0 * sa,   //
+        0.0, sa, ca;
+    return m;
+  };
+  p.points[0] = Eigen::Vector3d::Zero();
+  p.link_frames[0].linear() << c0, -s0, 0.0, s0, c0, 0.0, 0.0, 0.0, 1.0;
+  p.link_frames[0].translation().setZero();
+  Eigen::Vector3d at(0.0, 0.0, L[0]);
+  double a = 0.0;
+  for (int k = 1; k <= 3; ++k) {
+    p.points[static_cast<std::size_t>(k)] = at;
+    a += q(k);
+    Eigen::Isometry3d& f = p.link_frames[static_cast<std::size_t>(k)];
+    f.linear() = pitched(a);
+    f.translation() = at;
+    at += L[static_cast<std::size_t>(k)] * f.linear().col(2);
+  }
+  p.points[4] = at;
+  const Eigen::Matrix3d& m = p.link_frames[3].linear();
+  const double c4 = std::cos(q(4)), s4 = std::sin(q(4));
+  p.end.linear().col(0) = c4 * m.col(0) + s4 * m.col(1);
+  p.end.linear().col(1) = c4 * m.col(1) - s4 * m.col(0);
+  p.end.linear().col(2) = m.col(2);
+  p.end.translation() = at;
   return p;
 }
 
