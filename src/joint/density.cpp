@@ -3,6 +3,7 @@
 // a convex function of p, so over a convex body it is largest at a vertex: the corners of
 // the boxes and cubes give the exact maximum.
 #include <algorithm>
+#include <cmath>
 
 #include "detail.hpp"
 
@@ -31,9 +32,11 @@ void corners(const ArmModel& arm, const Joints& q, const std::vector<Eigen::Vect
 }
 
 double travel(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  // The largest squared distance, rooted once: sqrt is monotonic, so this is exactly the
+  // largest distance (it runs for every row of every motion evaluated).
   double worst = 0.0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) worst = std::max(worst, (a[i] - b[i]).norm());
-  return worst;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) worst = std::max(worst, (a[i] - b[i]).squaredNorm());
+  return std::sqrt(worst);
 }
 
 }  // namespace joint_detail
