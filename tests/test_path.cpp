@@ -521,6 +521,23 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
             << " naming a cell in the way), " << allowed << " allowed\n";
 }
 
+// A landing no base can make says why: here a thruster would land in a pocket open only
+// above, nozzle up, so each of its interfaces would face a cell and the arm would have no
+// face to hold it by. Refused before any evaluation, with that reason (not "every docking
+// posture meets the body", which is the answer only when some base was within reach).
+TEST(Path, ALandingWithNothingToHoldSaysSo) {
+  std::vector<Cell> cells = block(3, 3);
+  for (const Vec3i p : {Vec3i{0, 1, 1}, Vec3i{2, 1, 1}, Vec3i{1, 0, 1}, Vec3i{1, 2, 1}})
+    cells.push_back(make_cell(id_of(p.x, p.y, p.z), "controller", p));
+  cells.push_back(make_cell("t", "thruster", {3, 0, 0}));
+  MotionOracle o(make_body(cells));
+  const DockedState s = start_state(o, site("c00", Dir::pz), site("c20", Dir::pz));
+  const Route r = plan_carry(o, s, "t", {1, 1, 1}, Rotation{});
+  EXPECT_EQ(r.failure, PathFailure::no_landing) << r.reason;
+  EXPECT_NE(r.reason.find("no face to hold it by"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.evaluations, 0u);
+}
+
 // A random carry request, for the property tests below: a small body (a block, an L or a
 // slab), a cell the body holds together without, an empty target beside another cell, and
 // the arm docked at two free sites off that cell. Empty when the draw gives none.

@@ -742,12 +742,19 @@ class Transport {
 // body: a face of a staying cell with an interface, in front of an empty position (or x's
 // own) other than `at`, that the reach table lets land x with a grip face in front of an
 // empty position, and from which some dock line clears the body without x
-// (MotionOracle::landing_docks_from). False: every carry of x to `at` fails in its dock
-// phase, whatever crawls, parks or regrips come first, while the other cells stay put.
-bool landing_possible(MotionOracle& o, CellIndex x, Vec3i at, const std::vector<Rotation>& landings) {
+// (MotionOracle::landing_docks_from). When not, every carry of x to `at` fails in its dock
+// phase, whatever crawls, parks or regrips come first, while the other cells stay put; the
+// answer says which of the three was missing, for the user's message.
+struct LandingCheck {
+  bool possible = false;
+  std::size_t grips = 0;  // (landing, grip face) pairs whose grip faces an empty position at the landing
+  std::size_t bases = 0;  // of those, base sites the reach table lets land x
+};
+LandingCheck landing_possible(MotionOracle& o, CellIndex x, Vec3i at, const std::vector<Rotation>& landings) {
   const Configuration& body = o.body();
   const Cell& held = body.cell(x);
   const auto empty = [&](Vec3i p) { return p == held.at || !body.occupied(p); };
+  LandingCheck check;
   for (const Rotation& r : landings) {
     const Rotation D = r * held.orientation.inverse();
     for (Dir g : kDirs) {
@@ -755,6 +762,7 @@ bool landing_possible(MotionOracle& o, CellIndex x, Vec3i at, const std::vector<
       const Dir landed = D.apply(g);
       const Vec3i end_at = step(at, landed);
       if (!empty(end_at)) continue;
+      ++check.grips;
       for (CellIndex i = 0; i < body.size(); ++i) {
         if (i == x) continue;
         const Vec3i c = body.cell(i).at;
@@ -762,12 +770,24 @@ bool landing_possible(MotionOracle& o, CellIndex x, Vec3i at, const std::vector<
           const Vec3i f = step(c, d);
           if (!body.has_interface(i, d) || !empty(f) || f == at || f == end_at) continue;
           if (!o.reach().reachable(c, d, at, landed, true)) continue;
-          if (o.landing_docks_from(Site{body.cell(i).id, d}, Site{held.id, g}, at, r)) return true;
+          ++check.bases;
+          if (o.landing_docks_from(Site{body.cell(i).id, d}, Site{held.id, g}, at, r)) {
+            check.possible = true;
+            return check;
+          }
         }
       }
     }
   }
-  return false;
+  return check;
+}
+
+// Why no base can set the cell down (landing_possible said no).
+std::string no_landing_reason(const LandingCheck& c) {
+  if (c.grips == 0)
+    return "landed there, each of its interfaces faces a cell, so the arm would have no face to hold it by";
+  if (c.bases == 0) return "no free site of the body is within the arm's reach of the landing (reach table)";
+  return "from every site within reach, every docking posture meets the body";
 }
 
 // plan_carry with at most `parks` intermediate parks (the budget covers the whole route);
@@ -799,9 +819,12 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
                                                 " leaves no valid body (disconnected, or a functional face blocked)");
   // Parks and regrips move only this cell, so the body it lands against is the same
   // whatever comes first: asked once, at the start of the route.
-  if (!after_park && !landing_possible(oracle, x, at, landings))
-    return failed(PathFailure::no_landing, "no base can set '" + cell + "' down at " + to_string(at) +
-                                               ": from every site within reach, every docking posture meets the body");
+  if (!after_park) {
+    const LandingCheck check = landing_possible(oracle, x, at, landings);
+    if (!check.possible)
+      return failed(PathFailure::no_landing,
+                    "no base can set '" + cell + "' down at " + to_string(at) + ": " + no_landing_reason(check));
+  }
   if (parks <= 0) return carry_search(oracle, start, cell, at, landings, options);
   RouteOptions first = options;
   first.max_evaluations = std::min(options.max_evaluations, options.direct_evaluations);
