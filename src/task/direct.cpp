@@ -13,9 +13,10 @@
 //    whose target is empty and whose landing keeps every functional face clear and
 //    connects to the rest, the one nearest to the previous move's end (then the shorter
 //    carry, then the lower cell index); before distance, moves the arm can make (grippable)
-//    and moves that close no other target's last way in (lanes_closed). With none: a cell takes another free target of its
-//    type (assignment swap); with none either, a park: some movable cell goes to a free
-//    non-target position next to the body, the park that makes the most direct moves valid.
+//    and moves that close no other target's last way in (lanes_closed). With none: a cell
+//    takes another free target of its type (assignment swap); with none either, a park: some
+//    movable cell goes to a free non-target position next to the body, the park that makes
+//    the most direct moves valid.
 // 5. A step budget per placement; then the next placement; then the paper planner.
 #include <algorithm>
 #include <cstdlib>
@@ -307,9 +308,9 @@ class Direct {
   }
 
   // Whether the arm can hold c by a free face now (an interface facing an empty position),
-  // and it has a way into q in o (has_lane). A move without them has no carry in the path layer (a solar
-  // panel in the middle of a plate has no free face but its panel), so moves with them go
-  // first; as a hard rule it stalled the task search on half the random problems.
+  // and it has a way into q in o (has_lane). A move without them has no carry in the path
+  // layer (a solar panel in the middle of a plate has no free face but its panel), so moves
+  // with them go first; as a hard rule it stalled the task search on half the random problems.
   bool grippable(CellIndex c, Vec3i q, const Rotation& o) const {
     auto empty = [&](Vec3i x) { return empty_for(c, x); };
     bool grip = false;
