@@ -477,6 +477,39 @@ TEST(Joint, SameSeedSameCandidatesByteForByte) {
   }
 }
 
+// A straight-phase cache (JointPlanOptions::straight_cache) answers exactly what computing
+// the phases again gives: every case of the campaign planned again through one cache, twice
+// (the second pass answered from it), is the same motion byte for byte, and every failure
+// the same failure; so is it through a cache of one line, which starts over at each new
+// line. The phases do not depend on the seed, so the cache may serve every request.
+TEST(Joint, StraightCacheGivesTheSameMotionsByteForByte) {
+  for (const std::size_t size : {std::size_t{16384}, std::size_t{1}}) {
+    JointPlanOptions cached = random_only();
+    cached.straight_cache = make_straight_cache(size);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const Planned& p : campaign().ok) {
+        const MotionResult again = plan_motion(arm(), p.c.request, cached, p.c.seed);
+        ASSERT_TRUE(again) << p.c.what;
+        EXPECT_TRUE(same_bytes(*again.motion, p.motion)) << p.c.what;
+        EXPECT_EQ(again.motion->separate_duration, p.motion.separate_duration) << p.c.what;
+        EXPECT_EQ(again.motion->dock_duration, p.motion.dock_duration) << p.c.what;
+      }
+      for (const auto& [c, r] : campaign().failed) {
+        const MotionResult again = plan_motion(arm(), c.request, cached, c.seed);
+        EXPECT_EQ(again.failure, r.failure) << c.what;
+        EXPECT_EQ(again.reason, r.reason) << c.what;
+      }
+    }
+    const StraightCacheStats st = straight_cache_stats(*cached.straight_cache);
+    EXPECT_LE(st.lines, size);
+    if (size > 1) {
+      EXPECT_GE(2 * st.hits, st.lookups) << "the second pass was not answered from the cache";
+    }
+    std::cout << "[ joint    ] straight cache of " << size << ": " << st.lookups << " lookups, " << st.hits
+              << " hits, " << st.lines << " lines kept\n";
+  }
+}
+
 TEST(Joint, DifferentSeedDifferentViaPoints) {
   const auto& ok = campaign().ok;
   for (std::size_t i = 0; i < ok.size() && i < 20; ++i) {
@@ -1052,7 +1085,7 @@ TEST(Joint, FirstFreeAgreesWithTheFreestPick) {
   const CollisionWorld world(body);
   JointPlanOptions ff;
   ff.pick = CandidatePick::first_free;
-  int planned = 0, refused = 0;
+  int planned = 0, refused = 0, unbuilt = 0;
   const int seeds = test_args::cases(4);
   for (int seed = 0; seed < seeds; ++seed)
     for (const char* to : {"c02", "c12", "c20", "c21", "c22", "c01"}) {
@@ -1083,6 +1116,22 @@ TEST(Joint, FirstFreeAgreesWithTheFreestPick) {
       ++planned;
       EXPECT_TRUE(std::isnan(fast.motion->clearance));
       EXPECT_EQ(fast.motion->motion.best().rows.q.back(), full.motion->motion.best().rows.q.back());
+      // The rows are built only for the candidates a pick visits, and they are the rows
+      // plan_step_motion gives those candidates, byte for byte.
+      const MotionResult eager = plan_step_motion(arm(), r, {}, static_cast<std::uint64_t>(seed));
+      ASSERT_TRUE(eager) << eager.reason;
+      for (const CheckedMotionResult* pick : {&full, &fast})
+        for (std::size_t i = 0; i < pick->motion->motion.candidates.size(); ++i) {
+          const MotionCandidate& c = pick->motion->motion.candidates[i];
+          if (c.rows.q.empty()) {
+            ++unbuilt;
+            continue;
+          }
+          EXPECT_TRUE(same_bytes(JointMotion{{c}, 0, eager.motion->target, eager.motion->target_key, 0, 0},
+                                 JointMotion{{eager.motion->candidates[i]}, 0, eager.motion->target,
+                                             eager.motion->target_key, 0, 0}))
+              << to << " seed " << seed << " candidate " << i;
+        }
       ArmMotion am;
       am.arm = &arm();
       am.base_frame = site_frame(r.base_cell, r.base_face);
@@ -1102,7 +1151,9 @@ TEST(Joint, FirstFreeAgreesWithTheFreestPick) {
       }
     }
   EXPECT_GT(planned, 0);
-  std::cout << "[ joint    ] first_free vs freest: " << planned << " planned, " << refused << " refused by both\n";
+  EXPECT_GT(unbuilt, 0) << "first_free built the rows of candidates it never visited";
+  std::cout << "[ joint    ] first_free vs freest: " << planned << " planned, " << refused << " refused by both; "
+            << unbuilt << " candidates never visited, rows not built\n";
 }
 
 TEST(Joint, CrawlCarryCrawlGroupCarryPassVerify) {

@@ -500,7 +500,9 @@ TEST(Path, LandingChecksAgreeWithCarryEvaluations) {
         const std::map<std::string, std::size_t> met_before = o.landings_met();
         const bool docks = o.landing_docks_from(base, grip, at, turn);
         (docks ? allowed : ruled_out)++;
-        if (docks) EXPECT_EQ(o.landings_met(), met_before) << "a landing that docks named a cell in its way";
+        if (docks) {
+          EXPECT_EQ(o.landings_met(), met_before) << "a landing that docks named a cell in its way";
+        }
         for (const auto& [id, n] : o.landings_met()) {
           EXPECT_NE(body.find(id), kNoCell) << id;
           EXPECT_NE(id, held) << "the held cell is in the way of its own landing";

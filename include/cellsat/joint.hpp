@@ -120,6 +120,21 @@ using CandidateScorer = std::function<double(const MotionCandidate&)>;
 //    the candidates depend on the request and the seed only, and the same end posture).
 enum class CandidatePick : std::uint8_t { freest, first_free };
 
+// The straight phases of motions (the separate and dock lines, with their rows and
+// durations) depend on the arm, these options, the docked pose, the posture there and the
+// carried cells only, never on the body: a path search asks for the same lines thousands of
+// times (sat16: 13,439 lines, 3,281 of them distinct), each some 70 IK solutions. A cache
+// keeps them by those inputs, bit for bit, so a phase from it is exactly the one computed
+// again. Bounded (`max_lines`; when full it starts over empty); safe to share between
+// threads. MotionOracle makes one when its options have none, and the oracles made from
+// its options share it.
+class StraightCache;
+std::shared_ptr<StraightCache> make_straight_cache(std::size_t max_lines = 16384);
+struct StraightCacheStats {
+  std::size_t lookups = 0, hits = 0, lines = 0;
+};
+StraightCacheStats straight_cache_stats(const StraightCache& cache);
+
 struct JointPlanOptions {
   int candidates = 5;          // K random candidates, besides the direct one (the paper: 5)
   int via_points = 1;          // via points per random candidate
@@ -147,6 +162,7 @@ struct JointPlanOptions {
   // (its description) passes that solution over for the next. Empty: none is refused.
   // plan_checked_step_motion sets it to sweep the rows against its scene.
   std::function<std::optional<std::string>(const JointTrajectory& dock_rows)> dock_contact;
+  std::shared_ptr<StraightCache> straight_cache;  // empty: every straight phase is computed
 };
 
 // One candidate trajectory for the whole step.

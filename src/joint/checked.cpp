@@ -71,15 +71,23 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
       if (s.contact) return s.contact->what;
       return std::nullopt;
     };
-    MotionResult planned = plan_step_motion(arm, req, opt, seed);
+    // Drafted: a candidate's rows are built when the pick visits it (first_free stops at
+    // the first free one, most of a search's motions after one or two of the eight).
+    joint_detail::DraftedMotion drafted = joint_detail::draft_step_motion(arm, req, opt, seed);
+    MotionResult& planned = drafted.result;
     if (!planned) return checked_fail(planned.failure, std::move(planned.reason));
     JointMotion& jm = *planned.motion;
+    const auto rowed = [&](std::size_t i) -> const MotionCandidate& {
+      MotionCandidate& c = jm.candidates[i];
+      if (c.rows.q.empty()) joint_detail::build_rows(arm, *drafted.lines, opt, c);
+      return c;
+    };
 
     // The separate phase is the same rows in every candidate (only transfers differ): when
     // it meets the body, every candidate does, and one sweep of it says so at once.
     JointTrajectory piece;
     {
-      const MotionCandidate& c0 = jm.candidates.front();
+      const MotionCandidate& c0 = rowed(0);
       const std::size_t last = c0.transfer_first;  // the straight rows, not the detected phase
       if (last >= 1 && last < c0.rows.q.size()) {
         piece.t.assign(c0.rows.t.begin(), c0.rows.t.begin() + static_cast<std::ptrdiff_t>(last + 1));
@@ -130,7 +138,7 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
     const bool first_free = options.pick == CandidatePick::first_free;
     for (std::size_t i : order) {
       if (first_free && best != n_cand) break;
-      const MotionCandidate& c = jm.candidates[i];
+      const MotionCandidate& c = rowed(i);
       m.rows = &c.rows;  // phases detected as the verifier detects them, so clearances agree
       m.phases.reset();
       const MotionPhases ph = motion_phases(m);

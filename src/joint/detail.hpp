@@ -1,7 +1,9 @@
 // Internals of the joint layer shared by its source files (not installed).
 #pragma once
 
+#include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "cellsat/joint.hpp"
@@ -30,6 +32,22 @@ double travel(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Ve
 // follow the straight line (unreachable or discontinuous).
 std::optional<JointTrajectory> dock_line(const ArmModel& arm, const RelativeSite& to, int key, const Joints& docked,
                                          const Payload& payload_in_end, const JointPlanOptions& opt);
+
+// A motion planned up to its candidates' rows (plan_step_motion less the rows and the
+// pick): `result` holds the candidates with their waypoints and path_length, rows empty;
+// build_rows fills one. plan_checked_step_motion builds only the candidates it visits.
+struct Lines;
+struct DraftedMotion {
+  DraftedMotion() = default;
+  DraftedMotion(MotionResult failed) : result(std::move(failed)) {}  // NOLINT: a failure converts
+  MotionResult result;
+  std::shared_ptr<const Lines> lines;  // set on success
+};
+DraftedMotion draft_motion(const ArmModel& arm, const MotionRequest& req, const JointPlanOptions& opt,
+                           std::uint64_t seed);
+DraftedMotion draft_step_motion(const ArmModel& arm, const StepMotionRequest& req, const JointPlanOptions& opt,
+                                std::uint64_t seed);
+void build_rows(const ArmModel& arm, const Lines& lines, const JointPlanOptions& opt, MotionCandidate& c);
 
 inline double max_abs(const Joints& v) { return v.cwiseAbs().maxCoeff(); }
 

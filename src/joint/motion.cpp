@@ -4,9 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <iterator>
 #include <limits>
+#include <mutex>
 #include <new>
 #include <string>
+#include <unordered_map>
 #include <utility>
 
 #include "detail.hpp"
@@ -163,8 +166,9 @@ StraightOutcome straight_duration(const ArmModel& arm, const Eigen::Isometry3d& 
   return out;
 }
 
-StraightOutcome straight_phase(const ArmModel& arm, const Eigen::Isometry3d& docked, const Eigen::Vector3d& normal,
-                               const Joints& q0, const std::vector<Eigen::Vector3d>& pc, const JointPlanOptions& opt) {
+StraightOutcome compute_straight_phase(const ArmModel& arm, const Eigen::Isometry3d& docked,
+                                       const Eigen::Vector3d& normal, const Joints& q0,
+                                       const std::vector<Eigen::Vector3d>& pc, const JointPlanOptions& opt) {
   StraightOutcome out;
   out.phase.tau.push_back(0.0);
   out.phase.q.push_back(q0);
@@ -195,6 +199,31 @@ StraightOutcome straight_phase(const ArmModel& arm, const Eigen::Isometry3d& doc
   }
   return straight_duration(arm, docked, normal, q0, opt, std::move(out));
 }
+
+// Everything a straight phase is computed from, as bytes: equal keys, equal phases.
+std::string straight_key(const ArmModel& arm, const Eigen::Isometry3d& docked, const Eigen::Vector3d& normal,
+                         const Joints& q0, const std::vector<Eigen::Vector3d>& pc, const JointPlanOptions& opt) {
+  std::string k;
+  k.reserve(sizeof(double) * (48 + 3 * pc.size()));
+  const auto put = [&k](const double* p, std::size_t n) {
+    k.append(reinterpret_cast<const char*>(p), n * sizeof(double));
+  };
+  const double scalars[] = {arm.link_width,     arm.approach,       arm.max_speed,
+                            arm.max_accel,      opt.row_travel,     opt.max_joint_step,
+                            opt.min_step,       opt.timing_safety,  static_cast<double>(opt.timing_samples)};
+  put(scalars, std::size(scalars));
+  put(arm.link_lengths.data(), arm.link_lengths.size());
+  put(arm.lower.data(), 5);
+  put(arm.upper.data(), 5);
+  put(docked.matrix().data(), 16);
+  put(normal.data(), 3);
+  put(q0.data(), 5);
+  for (const Eigen::Vector3d& c : pc) put(c.data(), 3);
+  return k;
+}
+
+StraightOutcome straight_phase(const ArmModel& arm, const Eigen::Isometry3d& docked, const Eigen::Vector3d& normal,
+                               const Joints& q0, const std::vector<Eigen::Vector3d>& pc, const JointPlanOptions& opt);
 
 // ---- the transfer --------------------------------------------------------------------
 
@@ -288,10 +317,18 @@ std::optional<int> docked_key(const RelativeSite& site, const Eigen::Isometry3d&
   return std::nullopt;
 }
 
-MotionCandidate assemble(const ArmModel& arm, const Straight& sep, const Straight& dock,
-                         std::vector<Joints> waypoints, const std::vector<Eigen::Vector3d>& pc,
-                         const JointPlanOptions& opt) {
+// A candidate drafted: its transfer's waypoints and joint-space length, no rows yet.
+MotionCandidate drafted(std::vector<Joints> waypoints) {
   MotionCandidate c;
+  for (std::size_t w = 0; w + 1 < waypoints.size(); ++w) c.path_length += (waypoints[w + 1] - waypoints[w]).norm();
+  c.waypoints = std::move(waypoints);
+  return c;
+}
+
+// A drafted candidate's rows: separate, the transfer's quintic segments, dock, timed.
+void assemble(const ArmModel& arm, const Straight& sep, const Straight& dock, const std::vector<Eigen::Vector3d>& pc,
+              const JointPlanOptions& opt, MotionCandidate& c) {
+  const std::vector<Joints>& waypoints = c.waypoints;
   JointTrajectory& tr = c.rows;
   for (std::size_t i = 0; i < sep.tau.size(); ++i) {
     tr.t.push_back(sep.duration * sep.tau[i]);
@@ -301,7 +338,6 @@ MotionCandidate assemble(const ArmModel& arm, const Straight& sep, const Straigh
   c.transfer_first = tr.q.size() - 1;
   c.waypoint_times.push_back(now);
   for (std::size_t w = 0; w + 1 < waypoints.size(); ++w) {
-    c.path_length += (waypoints[w + 1] - waypoints[w]).norm();
     const double T = quintic_duration(arm, waypoints[w + 1] - waypoints[w]) * (1.0 + 1e-12);
     if (T > 0.0) {
       std::vector<double> taus;
@@ -327,14 +363,12 @@ MotionCandidate assemble(const ArmModel& arm, const Straight& sep, const Straigh
     tr.t.push_back(0.1);
     tr.q.push_back(tr.q.back());
   }
-  c.waypoints = std::move(waypoints);
   const double f = row_time_factor(arm, tr);
   if (f > 1.0 + 1e-9) {
     c.time_scale = f * (1.0 + 1e-9);
     for (double& t : tr.t) t *= c.time_scale;
     for (double& t : c.waypoint_times) t *= c.time_scale;
   }
-  return c;
 }
 
 // A dock phase's rows in the order the arm flies them: from the approach point in to the
@@ -348,8 +382,25 @@ JointTrajectory flown(const Straight& phase) {
   return out;
 }
 
-MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, const JointPlanOptions& opt,
-                              std::mt19937_64& rng) {
+}  // namespace
+
+// What a drafted motion's rows are built from.
+struct joint_detail::Lines {
+  Straight sep, dock;
+  std::vector<Eigen::Vector3d> pc;
+};
+
+void joint_detail::build_rows(const ArmModel& arm, const Lines& lines, const JointPlanOptions& opt,
+                              MotionCandidate& c) {
+  assemble(arm, lines.sep, lines.dock, lines.pc, opt, c);
+}
+
+namespace {
+
+// The motion up to its candidates' rows: the separate phase, the target and its dock phase,
+// every candidate's waypoints (the random draws in their order).
+joint_detail::DraftedMotion draft(const ArmModel& arm, const MotionRequest& req, const JointPlanOptions& opt,
+                                  std::mt19937_64& rng) {
   if (auto why = check_options(arm, opt)) return fail(MotionFailure::invalid_request, *why);
   if (!req.start.allFinite()) return fail(MotionFailure::invalid_request, "the start joints are not finite");
   if (!arm.within_limits(req.start))
@@ -427,7 +478,7 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
   motion.separate_duration = sep.phase.duration;
   motion.dock_duration = dock.phase.duration;
   const Joints qa = sep.phase.q.back(), qb = dock.phase.q.back();
-  motion.candidates.push_back(assemble(arm, sep.phase, dock.phase, {qa, qb}, pc, opt));
+  motion.candidates.push_back(drafted({qa, qb}));
   const bool carrying = !req.payload.empty();
   for (int c = 0; c < opt.candidates; ++c) {
     std::vector<Joints> way{qa};
@@ -440,7 +491,7 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
       way.push_back(clamp_to_limits(arm, q));
     }
     way.push_back(qb);
-    motion.candidates.push_back(assemble(arm, sep.phase, dock.phase, std::move(way), pc, opt));
+    motion.candidates.push_back(drafted(std::move(way)));
   }
   // Lift candidates: on from's normal line out to h beyond the approach, across, and in
   // along to's normal line. The lines are followed through via points at most
@@ -466,17 +517,85 @@ MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, con
     way.insert(way.end(), up.begin(), up.end());
     way.insert(way.end(), down.rbegin(), down.rend());
     way.push_back(qb);
-    motion.candidates.push_back(assemble(arm, sep.phase, dock.phase, std::move(way), pc, opt));
+    motion.candidates.push_back(drafted(std::move(way)));
   }
-  const auto pick = pick_candidate(motion.candidates, opt.scorer);
-  if (!pick) return fail(MotionFailure::scorer_failed, "the candidate scorer threw");
-  motion.chosen = *pick;
-  MotionResult r;
-  r.motion = std::move(motion);
+  joint_detail::DraftedMotion r;
+  r.result.motion = std::move(motion);
+  auto lines = std::make_shared<joint_detail::Lines>();
+  lines->sep = std::move(sep.phase);
+  lines->dock = std::move(dock.phase);
+  lines->pc = pc;
+  r.lines = std::move(lines);
   return r;
 }
 
+MotionResult plan_motion_impl(const ArmModel& arm, const MotionRequest& req, const JointPlanOptions& opt,
+                              std::mt19937_64& rng) {
+  joint_detail::DraftedMotion d = draft(arm, req, opt, rng);
+  if (!d.result) return std::move(d.result);
+  JointMotion& motion = *d.result.motion;
+  for (MotionCandidate& c : motion.candidates) joint_detail::build_rows(arm, *d.lines, opt, c);
+  const auto pick = pick_candidate(motion.candidates, opt.scorer);
+  if (!pick) return fail(MotionFailure::scorer_failed, "the candidate scorer threw");
+  motion.chosen = *pick;
+  return std::move(d.result);
+}
+
 }  // namespace
+
+class StraightCache {
+ public:
+  explicit StraightCache(std::size_t max_lines) : max_(std::max<std::size_t>(max_lines, 1)) {}
+  std::optional<StraightOutcome> find(const std::string& key) {
+    const std::lock_guard<std::mutex> lock(m_);
+    ++lookups_;
+    const auto it = lines_.find(key);
+    if (it == lines_.end()) return std::nullopt;
+    ++hits_;
+    return it->second;
+  }
+  void keep(std::string key, const StraightOutcome& line) {
+    const std::lock_guard<std::mutex> lock(m_);
+    if (lines_.size() >= max_) lines_.clear();
+    lines_.emplace(std::move(key), line);
+  }
+  StraightCacheStats stats() const {
+    const std::lock_guard<std::mutex> lock(m_);
+    return StraightCacheStats{lookups_, hits_, lines_.size()};
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::size_t max_;
+  std::unordered_map<std::string, StraightOutcome> lines_;
+  std::size_t lookups_ = 0, hits_ = 0;
+};
+
+std::shared_ptr<StraightCache> make_straight_cache(std::size_t max_lines) {
+  return std::make_shared<StraightCache>(max_lines);
+}
+
+StraightCacheStats straight_cache_stats(const StraightCache& cache) { return cache.stats(); }
+
+namespace {
+
+StraightOutcome straight_phase(const ArmModel& arm, const Eigen::Isometry3d& docked, const Eigen::Vector3d& normal,
+                               const Joints& q0, const std::vector<Eigen::Vector3d>& pc, const JointPlanOptions& opt) {
+  if (!opt.straight_cache) return compute_straight_phase(arm, docked, normal, q0, pc, opt);
+  std::string key = straight_key(arm, docked, normal, q0, pc, opt);
+  if (auto line = opt.straight_cache->find(key)) return std::move(*line);
+  StraightOutcome line = compute_straight_phase(arm, docked, normal, q0, pc, opt);
+  opt.straight_cache->keep(std::move(key), line);
+  return line;
+}
+
+}  // namespace
+
+joint_detail::DraftedMotion joint_detail::draft_motion(const ArmModel& arm, const MotionRequest& req,
+                                                       const JointPlanOptions& opt, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  return draft(arm, req, opt, rng);
+}
 
 std::optional<JointTrajectory> joint_detail::dock_line(const ArmModel& arm, const RelativeSite& to, int key,
                                                        const Joints& docked, const Payload& payload_in_end,

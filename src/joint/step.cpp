@@ -24,29 +24,38 @@ std::optional<CarryGoal> carry_goal(const Eigen::Isometry3d& end_start_world, co
   return CarryGoal{at, opposite(r->z()), r->matrix()};
 }
 
+namespace {
+
+// The step in its base site's frame B (into `m`), or the failure that stops it first.
+std::optional<MotionResult> relative_request(const ArmModel& arm, const StepMotionRequest& req, MotionRequest& m) {
+  m.start = req.start;
+  m.from = relative_site(req.base_cell, req.base_face, req.from_cell, req.from_face);
+  m.to = relative_site(req.base_cell, req.base_face, req.to_cell, req.to_face);
+  const Eigen::Isometry3d B = site_frame(req.base_cell, req.base_face);
+  if (req.end_rotation) {
+    const auto key = dock_key(m.to, B.linear().transpose() * *req.end_rotation);
+    if (!key) {
+      MotionResult r;
+      r.failure = MotionFailure::invalid_request;
+      r.reason = "the required end orientation does not dock at to (cell " + to_string(req.to_cell) + " face " +
+                 std::string(to_string(req.to_face)) + ")";
+      return r;
+    }
+    m.keys = static_cast<std::uint8_t>(1u << *key);
+  }
+  // A non-finite start is reported by the motion planner; the payload needs a finite one.
+  if (!req.payload_world.empty() && req.start.allFinite())
+    m.payload = payload_in_end(B * forward_end(arm, req.start), req.payload_world);
+  return std::nullopt;
+}
+
+}  // namespace
+
 MotionResult plan_step_motion(const ArmModel& arm, const StepMotionRequest& req, const JointPlanOptions& options,
                               std::uint64_t seed) {
   try {
     MotionRequest m;
-    m.start = req.start;
-    m.from = relative_site(req.base_cell, req.base_face, req.from_cell, req.from_face);
-    m.to = relative_site(req.base_cell, req.base_face, req.to_cell, req.to_face);
-    const Eigen::Isometry3d B = site_frame(req.base_cell, req.base_face);
-    if (req.end_rotation) {
-      const auto key = dock_key(m.to, B.linear().transpose() * *req.end_rotation);
-      if (!key) {
-        MotionResult r;
-        r.failure = MotionFailure::invalid_request;
-        r.reason = "the required end orientation does not dock at to (cell " + to_string(req.to_cell) + " face " +
-                   std::string(to_string(req.to_face)) + ")";
-        return r;
-      }
-      m.keys = static_cast<std::uint8_t>(1u << *key);
-    }
-    if (!req.payload_world.empty()) {
-      if (!req.start.allFinite()) return plan_motion(arm, m, options, seed);  // reported there
-      m.payload = payload_in_end(B * forward_end(arm, req.start), req.payload_world);
-    }
+    if (auto failed = relative_request(arm, req, m)) return std::move(*failed);
     return plan_motion(arm, m, options, seed);
   } catch (const std::bad_alloc&) {
     MotionResult r;
@@ -59,6 +68,14 @@ MotionResult plan_step_motion(const ArmModel& arm, const StepMotionRequest& req,
     r.reason = std::string("joint planning failed: ") + e.what();
     return r;
   }
+}
+
+// Throws what the drafting throws: plan_checked_step_motion, its only caller, catches it.
+joint_detail::DraftedMotion joint_detail::draft_step_motion(const ArmModel& arm, const StepMotionRequest& req,
+                                                            const JointPlanOptions& opt, std::uint64_t seed) {
+  MotionRequest m;
+  if (auto failed = relative_request(arm, req, m)) return std::move(*failed);
+  return draft_motion(arm, m, opt, seed);
 }
 
 }  // namespace cellsat

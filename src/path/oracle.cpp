@@ -110,6 +110,7 @@ MotionOracle::MotionOracle(Configuration body, ArmModel arm, JointPlanOptions op
                            std::shared_ptr<const ReachTable> reach)
     : body_(std::move(body)), arm_(arm), options_(std::move(options)), seed_(seed), reach_(std::move(reach)) {
   if (!reach_) reach_ = std::make_shared<const ReachTable>(arm_);
+  if (!options_.straight_cache) options_.straight_cache = make_straight_cache();
   for (const RelativeSite& r : reach_->sites()) {
     const Eigen::Vector3d c = r.cell.cast() + 0.5 * unit(r.face).cast() - Eigen::Vector3d(0, 0, 0.5);
     reach_radius_ = std::max(reach_radius_, c.norm());

@@ -82,7 +82,11 @@ std::string task_text(const Problem& p, const Task& t, std::size_t index) {
 
 class Planner {
  public:
-  Planner(const Problem& problem, const PlanOptions& options) : p_(problem), opt_(options) {}
+  Planner(const Problem& problem, const PlanOptions& options) : p_(problem), opt_(options), joint_(options.joint) {
+    // One cache of straight phases for every oracle of this plan (they do not depend on
+    // the body, only on the arm and the lines).
+    if (!joint_.straight_cache) joint_.straight_cache = make_straight_cache();
+  }
 
   PlanResult run() {
     const Clock::time_point t0 = Clock::now();
@@ -115,7 +119,7 @@ class Planner {
     at.state = initial_state(p_);
     at.docked.sites = *p_.initial.arm;
     {
-      MotionOracle oracle(p_.initial, opt_.arm, opt_.joint, opt_.seed);
+      MotionOracle oracle(p_.initial, opt_.arm, joint_, opt_.seed);
       // The problem leaves the arm's initial posture open: the first docking posture from
       // which an end can back out of its site. If in none can either end, without leaving
       // the joint limits, the arm is stuck: no step can start, nor could it have docked
@@ -287,6 +291,7 @@ class Planner {
  private:
   const Problem& p_;
   const PlanOptions& opt_;
+  JointPlanOptions joint_;  // opt_.joint, with a straight-phase cache
   std::optional<Clock::time_point> deadline_;
   RouteOptions ro_;
   bool stopped_ = false, timed_out_ = false;
@@ -344,7 +349,7 @@ class Planner {
   // Searches only ask whether an edge has a motion (first_free: no clearance measured);
   // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
   JointPlanOptions search_options() const {
-    JointPlanOptions o = opt_.joint;
+    JointPlanOptions o = joint_;
     o.pick = CandidatePick::first_free;
     return o;
   }
@@ -539,7 +544,7 @@ class Planner {
         f.message = task_text(p_, task, i) + ": " + why;
         return f;
       }
-      if (opt_.joint.pick != CandidatePick::first_free) {
+      if (joint_.pick != CandidatePick::first_free) {
         if (auto why = refine_steps(route.steps, state, task_seed, reach_)) {
           report(false, *why);
           PlanResult f = r;
@@ -579,8 +584,8 @@ class Planner {
     std::unique_ptr<MotionOracle> oracle;
     for (std::size_t k = 0; k < steps.size(); ++k) {
       Step& st = steps[k];
-      if (!oracle) oracle = std::make_unique<MotionOracle>(configuration_of(p_, state), opt_.arm, opt_.joint, seed, reach);
-      StepOutcome again = oracle->reevaluate(st, st.joints.q.front(), opt_.joint.pick);
+      if (!oracle) oracle = std::make_unique<MotionOracle>(configuration_of(p_, state), opt_.arm, joint_, seed, reach);
+      StepOutcome again = oracle->reevaluate(st, st.joints.q.front(), joint_.pick);
       if (!again || again.step->joints.q.back() != st.joints.q.back())
         return "step " + std::to_string(k + 1) + " of its route did not replan with the clearance pick" +
                (again ? std::string(" (it ends in another posture)") : ": " + again.reason);
