@@ -238,15 +238,17 @@ void BM_SweepPhase128(benchmark::State& state) {
 }
 BENCHMARK(BM_SweepPhase128)->ArgNames({"carry", "phase"})->ArgsProduct({{0, 1}, {0, 1, 2}});
 
-// The clearance of a whole motion (motion_clearance: a distance query per body at every
-// transfer row), over the crawls (0) or the carries (1).
+// The clearance of a whole motion, over the crawls (carry:0) or the carries (carry:1):
+// least:0 measures every body at every transfer row (ClearanceMeasure::every_row), least:1
+// only the rows that can hold the least (least_only, what planning and verifying use).
 void BM_ClearanceMotion128(benchmark::State& state) {
   const Scene& s = scene();
   const std::size_t first = state.range(0) != 0 ? kPerKind : 0;
+  const ClearanceMeasure measure = state.range(1) != 0 ? ClearanceMeasure::least_only : ClearanceMeasure::every_row;
   std::size_t i = 0, queries = 0;
   for (auto _ : state) {
     const std::size_t k = first + i++ % kPerKind;
-    const Clearance c = motion_clearance(s.worlds[k], s.motions[k].motion);
+    const Clearance c = motion_clearance(s.worlds[k], s.motions[k].motion, measure);
     benchmark::DoNotOptimize(c.rows_min);
     queries += c.queries;
   }
@@ -255,7 +257,7 @@ void BM_ClearanceMotion128(benchmark::State& state) {
   state.counters["queries_per_motion"] = double(queries) / n;
   state.counters["queries"] = benchmark::Counter(double(queries), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ClearanceMotion128)->ArgName("carry")->Arg(0)->Arg(1);
+BENCHMARK(BM_ClearanceMotion128)->ArgNames({"carry", "least"})->ArgsProduct({{0, 1}, {0, 1}});
 
 // One distance query (distance_to_box, GST_INDEP) of a link-sized box (0.4 × 0.4 × 1.5)
 // at 256 seeded random poses 0.3 to 2.3 above the plate's top faces, against the

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <random>
 #include <set>
@@ -534,6 +535,8 @@ double max_travel(const Joints& a, const Joints& b, const std::vector<CarriedCel
 struct Campaign {
   int motions = 0, contacts = 0, misses = 0, late = 0, false_positives = 0, free_dense = 0;
   std::size_t checks = 0, rows = 0;
+  int clearances = 0;                                  // free motions whose two clearances were compared
+  std::size_t queries_every_row = 0, queries_least = 0;  // their distance queries
 };
 
 // One random motion over a random lattice: a base site on the lattice (its front position
@@ -596,6 +599,21 @@ void random_motion(std::mt19937_64& rng, const std::shared_ptr<const TriangleMes
     ++c.free_dense;
     if (!r.free()) ++c.false_positives;
   }
+  // The clearance measured only where it can be least (ClearanceMeasure::least_only) is
+  // the one measured at every row, bit for bit, reached at the same row by the same body,
+  // and its lower bound stays below it: a distance changes no faster than its body moves.
+  if (dense_rows && r.free()) {
+    const Clearance every = motion_clearance(world, m), least = motion_clearance(world, m, ClearanceMeasure::least_only);
+    EXPECT_EQ(std::memcmp(&every.rows_min, &least.rows_min, sizeof(double)), 0)
+        << "case " << k << ": " << every.rows_min << " vs " << least.rows_min;
+    EXPECT_EQ(every.row, least.row) << "case " << k;
+    EXPECT_EQ(every.what, least.what) << "case " << k;
+    EXPECT_LE(least.lower_bound, every.lower_bound) << "case " << k;
+    EXPECT_LE(least.queries, every.queries) << "case " << k;
+    ++c.clearances;
+    c.queries_every_row += every.queries;
+    c.queries_least += least.queries;
+  }
 }
 
 void report(const char* what, const Campaign& c) {
@@ -614,6 +632,9 @@ TEST(Collision, SweepNeverMissesADenseContact) {
   Campaign c;
   for (int k = 0; k < cases; ++k) random_motion(rng, nozzle, true, 0.5, 20, k, c);
   report("dense rows, 20 samples a segment", c);
+  std::printf("[ campaign ] clearance of %d free motions: %zu distance queries at every row, %zu where the least "
+              "can be\n", c.clearances, c.queries_every_row, c.queries_least);
+  EXPECT_GT(c.clearances, cases / 10);
   EXPECT_EQ(c.misses, 0);
   EXPECT_EQ(c.late, 0);
   EXPECT_GT(c.contacts, cases / 10);  // the campaign does exercise contacts

@@ -193,7 +193,17 @@ struct Clearance {
   std::string what;     // "link 4 to cell 'c2'"
   std::size_t queries = 0;
 };
-Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion);
+// How much motion_clearance measures.
+//  - every_row: every body at every row (lower_bound as stated above).
+//  - least_only: what rows_min, row and what need, which are the same as every_row's. A
+//    body is not measured at a row where its distance at the row it was last measured at,
+//    less the travel bound since then, is already more than the least so far plus 1e-6 (a
+//    distance changes by no more than the body moves): that row cannot hold the least.
+//    lower_bound then takes that floor for the row's distance, so it stays conservative
+//    but is looser. What plan_checked_step_motion and the verifier use.
+enum class ClearanceMeasure : std::uint8_t { every_row, least_only };
+Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion,
+                           ClearanceMeasure measure = ClearanceMeasure::every_row);
 
 // Per-segment travel bounds (docs/collision.md): between rows a and b of a linear
 // joint-space segment no point of link k (0..3) moves more than bound[k], no point of the

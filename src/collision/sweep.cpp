@@ -895,7 +895,7 @@ bool on_near(FclObject* a, FclObject* b, void* data, double& dist) {
 
 }  // namespace
 
-Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion) {
+Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion, ClearanceMeasure measure) {
   Clearance out;
   if (!valid_motion(motion)) return out;
   const CollisionWorld::Impl& w = world.impl();
@@ -920,27 +920,54 @@ Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion)
       keep.push_back(bvh);
       meshes.push_back(std::make_unique<FclObject>(bvh));
     }
-    auto measure = [&](FclObject& o, WorldCell skip, WorldCell* nearest) {
+    auto near_distance = [&](FclObject& o, WorldCell not_this, WorldCell* nearest) {
       o.computeAABB();
       NearData d;
-      d.skip = skip;
+      d.skip = not_this;
       w.manager->distance(&o, &d, on_near);
       ++out.queries;
       *nearest = d.nearest;
       return d.best;
     };
+    // seg[r - lo]: the travel bounds of segment r → r + 1 (travel_bounds, with this geometry).
+    std::vector<std::array<double, 5>> seg(hi - lo);
+    for (std::size_t r = lo; r < hi; ++r)
+      for (int body = 0; body < 5; ++body) {
+        double b = 0;
+        for (int j = 0; j <= (body < kLinks ? body : 4); ++j) b += std::abs(q[r + 1][j] - q[r][j]) * geo.R[j][body];
+        seg[r - lo][static_cast<std::size_t>(body)] = b;
+      }
+    // least_only: per measured thing (links, then each carried cell's box and mesh), its
+    // distance where last measured and the travel bound since.
+    const bool least = measure == ClearanceMeasure::least_only;
+    constexpr double kTolerance = 1e-6;  // FCL's rounding, so a skip never changes the least
+    std::vector<double> last_d(kLinks + 2 * motion.load.size(), kInf), moved(last_d.size(), 0.0);
     for (std::size_t r = lo; r <= hi; ++r) {
-      const ArmPose p = forward(*motion.arm, q[r]);
       // The travel bound of half of each adjacent segment inside [lo, hi].
       std::array<double, 5> half{};
-      if (r > lo) {
-        const auto b = travel_bounds(*motion.arm, motion.load, q[r - 1], q[r]);
-        for (std::size_t i = 0; i < 5; ++i) half[i] = std::max(half[i], 0.5 * b[i]);
+      for (std::size_t i = 0; i < 5; ++i) {
+        if (r > lo) half[i] = std::max(half[i], 0.5 * seg[r - 1 - lo][i]);
+        if (r < hi) half[i] = std::max(half[i], 0.5 * seg[r - lo][i]);
       }
-      if (r < hi) {
-        const auto b = travel_bounds(*motion.arm, motion.load, q[r], q[r + 1]);
-        for (std::size_t i = 0; i < 5; ++i) half[i] = std::max(half[i], 0.5 * b[i]);
-      }
+      // Whether thing `t` (travel-bound body `b`) can be left unmeasured at this row.
+      const auto skip = [&](std::size_t t, std::size_t b) {
+        if (!least || r == lo) return false;
+        moved[t] += seg[r - 1 - lo][b];
+        const double floor = last_d[t] - moved[t];
+        if (!(floor > out.rows_min + kTolerance)) return false;
+        out.lower_bound = std::min(out.lower_bound, floor - half[b]);
+        return true;
+      };
+      const auto measured = [&](std::size_t t, double d) {
+        last_d[t] = d;
+        moved[t] = 0.0;
+        return d;
+      };
+      std::optional<ArmPose> pose_here;
+      const auto pose_at_row = [&]() -> const ArmPose& {
+        if (!pose_here) pose_here = forward(*motion.arm, q[r]);
+        return *pose_here;
+      };
       auto note = [&](double d, double slack, WorldCell cell, int body) {
         if (d < out.rows_min) {
           out.rows_min = d;
@@ -952,26 +979,32 @@ Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion)
         out.lower_bound = std::min(out.lower_bound, d - slack);
       };
       for (int k = 0; k < kLinks; ++k) {
-        const double len = geo.L[static_cast<std::size_t>(k)];
+        const auto t = static_cast<std::size_t>(k);
+        if (skip(t, t)) continue;
+        const double len = geo.L[t];
         box->side = Eigen::Vector3d(2 * hw, 2 * hw, len);
         box->computeLocalAABB();
-        obj.setTransform(motion.base_frame * p.link_frames[static_cast<std::size_t>(k)] *
-                         Eigen::Translation3d(0, 0, 0.5 * len));
+        obj.setTransform(motion.base_frame * pose_at_row().link_frames[t] * Eigen::Translation3d(0, 0, 0.5 * len));
         WorldCell nearest = kNoWorldCell;
-        const double d = measure(obj, k == 0 ? motion.base_cell : kNoWorldCell, &nearest);
-        note(d, half[static_cast<std::size_t>(k)], nearest, k);
+        const double d = measured(t, near_distance(obj, k == 0 ? motion.base_cell : kNoWorldCell, &nearest));
+        note(d, half[t], nearest, k);
       }
       for (std::size_t c = 0; c < motion.load.size(); ++c) {
-        const Eigen::Isometry3d pose = motion.base_frame * p.end * motion.load[c].in_end;
+        const std::size_t t_box = kLinks + 2 * c, t_mesh = t_box + 1;
+        const bool skip_box = skip(t_box, kCarried), skip_mesh = !meshes[c] || skip(t_mesh, kCarried);
+        if (skip_box && skip_mesh) continue;
+        const Eigen::Isometry3d pose = motion.base_frame * pose_at_row().end * motion.load[c].in_end;
         const int name = kLinks + static_cast<int>(c);
-        box->side = Eigen::Vector3d::Constant(1.0 - 2 * m);
-        box->computeLocalAABB();
-        obj.setTransform(pose);
         WorldCell nearest = kNoWorldCell;
-        note(measure(obj, kNoWorldCell, &nearest), half[4], nearest, name);
-        if (meshes[c]) {
+        if (!skip_box) {
+          box->side = Eigen::Vector3d::Constant(1.0 - 2 * m);
+          box->computeLocalAABB();
+          obj.setTransform(pose);
+          note(measured(t_box, near_distance(obj, kNoWorldCell, &nearest)), half[4], nearest, name);
+        }
+        if (!skip_mesh) {
           meshes[c]->setTransform(pose);
-          note(measure(*meshes[c], kNoWorldCell, &nearest), half[4], nearest, name);
+          note(measured(t_mesh, near_distance(*meshes[c], kNoWorldCell, &nearest)), half[4], nearest, name);
         }
       }
     }

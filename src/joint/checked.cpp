@@ -132,7 +132,7 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
       ArmMotion pm = m;
       pm.rows = &piece;
       pm.phases = MotionPhases{0, last - first};
-      return motion_clearance(*scene.world, pm).rows_min;
+      return motion_clearance(*scene.world, pm, ClearanceMeasure::least_only).rows_min;
     };
     constexpr std::size_t kPiece = 16;
     const bool first_free = options.pick == CandidatePick::first_free;
@@ -159,7 +159,7 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
       if (first_free) {
         // unmeasured: cl stays NaN
       } else if (!bounded) {
-        cl = motion_clearance(*scene.world, m).rows_min;
+        cl = motion_clearance(*scene.world, m, ClearanceMeasure::least_only).rows_min;
       } else {
         for (std::size_t r = lo + 1; r < hi && cl > best_score; r += kPiece)
           cl = std::min(cl, piece_min(c, r, std::min(hi - 1, r + kPiece - 1)));

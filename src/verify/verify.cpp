@@ -100,7 +100,7 @@ std::optional<std::string> check_collisions(const ArmModel& arm, const Eigen::Is
     return "collision " + where + " (t = " + num(c.time) + " s): " + c.what;
   }
   if (stated_clearance) {
-    const Clearance cl = motion_clearance(world, m);
+    const Clearance cl = motion_clearance(world, m, ClearanceMeasure::least_only);
     const double want = cl.rows_min, got = *stated_clearance;
     if (!(std::abs(got - want) <= 1e-6 + 1e-3 * std::abs(want)))
       return "the step states a clearance of " + num(got, 6) + ", but its least distance outside the separate and "
