@@ -580,6 +580,18 @@ void random_motion(std::mt19937_64& rng, const std::shared_ptr<const TriangleMes
   m.base_cell = static_cast<WorldCell>(bi);
 
   const SweepResult r = check_sweep(world, m);
+  // Whichever body leads (SweepOptions::lead_body), the same contact: the earliest, ties to
+  // the usual order. Only the work differs.
+  for (int lead = 0; lead < 4 + static_cast<int>(load.size()); ++lead) {
+    SweepOptions o;
+    o.lead_body = lead;
+    const SweepResult again = check_sweep(world, m, o);
+    ASSERT_EQ(again.free(), r.free()) << "case " << k << ", lead " << lead;
+    if (r.free()) continue;
+    EXPECT_EQ(again.contact->param, r.contact->param) << "case " << k << ", lead " << lead;
+    EXPECT_EQ(again.contact->what, r.contact->what) << "case " << k << ", lead " << lead;
+    EXPECT_EQ(again.contact_body, r.contact_body) << "case " << k << ", lead " << lead;
+  }
   const double dense = dense_first_contact(world, m, per_segment);
   ++c.motions;
   c.checks += r.checks;

@@ -161,11 +161,18 @@ struct SweepOptions {
   // filter is needed (docs/collision.md).
   bool ignore_docking_cells = false;
   bool self_collisions = true;
+  // The body checked against the world first (0..3: links 1..4; 4 + p: carried cell p), or
+  // -1 for the usual order. A contact found first limits the other bodies' search to the
+  // stretches before it, so a caller sweeping candidates that meet the body in the same
+  // place leads with the body the last one met (SweepResult::contact_body). The result
+  // does not depend on it: the earliest contact, ties to the usual order.
+  int lead_body = -1;
 };
 
 struct SweepResult {
   std::optional<Contact> contact;  // the first contact found (earliest segment first)
   std::size_t checks = 0;          // inflated boolean checks made
+  int contact_body = -1;           // the contact's body against the world (as lead_body); -1: none or a self contact
   bool free() const { return !contact; }
   explicit operator bool() const { return !contact; }
 };

@@ -215,15 +215,27 @@ class Sweeper {
     SweepResult out;
     const double last = static_cast<double>(rows_.size() - 1);
     double best = kInf;
-    for (const Track& tr : tracks_) {
+    std::size_t best_track = tracks_.size();
+    // The lead body's world track first, then the others in their order. The earliest
+    // contact wins, ties to the lower track index, so the order changes only the work.
+    std::vector<std::size_t> order;
+    order.reserve(tracks_.size());
+    for (std::size_t i = 0; i < tracks_.size(); ++i)
+      if (tracks_[i].frame < 0 && tracks_[i].body == opt_.lead_body) order.push_back(i);
+    for (std::size_t i = 0; i < tracks_.size(); ++i)
+      if (order.empty() || i != order.front()) order.push_back(i);
+    for (const std::size_t i : order) {
+      const Track& tr = tracks_[i];
       std::optional<Hit> hit;
       if (rows_.size() == 1)
         hit = check(tr, rows_[0], 0.0, 0.0, 0.0, 0.0) ? std::nullopt : std::optional<Hit>(last_hit_);
       else
         hit = certify(tr, 0.0, last, best, rows_.front(), rows_.back());
-      if (hit && hit->param < best) {
+      if (hit && (hit->param < best || (hit->param == best && i < best_track))) {
         best = hit->param;
+        best_track = i;
         out.contact = describe(tr, *hit);
+        out.contact_body = tr.frame < 0 ? tr.body : -1;
       }
     }
     out.checks = checks_;

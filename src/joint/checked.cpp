@@ -135,6 +135,7 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
       return motion_clearance(*scene.world, pm, ClearanceMeasure::least_only).rows_min;
     };
     constexpr std::size_t kPiece = 16;
+    SweepOptions lead;
     const bool first_free = options.pick == CandidatePick::first_free;
     for (std::size_t i : order) {
       if (first_free && best != n_cand) break;
@@ -150,8 +151,9 @@ CheckedMotionResult plan_checked_step_motion(const ArmModel& arm, const StepMoti
         if (!(cl > best_score)) continue;
       }
       m.phases.reset();
-      const SweepResult sweep = check_sweep(*scene.world, m);
+      const SweepResult sweep = check_sweep(*scene.world, m, lead);
       if (sweep.contact) {
+        lead.lead_body = sweep.contact_body;  // the next candidate likely meets the body there too
         contacts[i] = sweep.contact->what + " (candidate " + std::to_string(i) + ", t = " +
                       std::to_string(sweep.contact->time) + " s)";
         continue;
