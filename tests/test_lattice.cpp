@@ -60,6 +60,7 @@ TEST(Lattice, RotationGroupLaws) {
     EXPECT_EQ(a.inverse() * a, Rotation());
     for (Dir d : kDirs) {
       EXPECT_EQ(a.apply(opposite(d)), opposite(a.apply(d)));
+      EXPECT_EQ(a.inverse().apply(a.apply(d)), d);  // the inverse's table against the map itself
       EXPECT_TRUE(a.apply(unit(d)) == unit(a.apply(d)));
       const Eigen::Vector3d v = a.matrix() * unit(d).cast();
       EXPECT_TRUE(v.isApprox(unit(a.apply(d)).cast()));

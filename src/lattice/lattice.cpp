@@ -33,6 +33,10 @@ std::string to_string(Vec3i p) {
 struct RotationTable {
   std::array<Rotation, 24> rotations;
   std::array<std::array<int, 6>, 6> by_axes{};  // [z][x] -> index, -1 if not perpendicular
+  // Products and inverses by index: the task planners compose and invert rotations in
+  // their inner loops.
+  std::array<std::array<int, 24>, 24> product{};  // [a][b] -> index of a * b
+  std::array<int, 24> inverse{};
 
   RotationTable() {
     for (auto& row : by_axes) row.fill(-1);
@@ -56,6 +60,13 @@ struct RotationTable {
     for (Dir z : kDirs)
       for (Dir x : kDirs)
         if (axis_of(z) != axis_of(x)) add(z, x);
+    const auto at = [&](Dir z, Dir x) { return by_axes[static_cast<int>(z)][static_cast<int>(x)]; };
+    for (const Rotation& a : rotations)
+      for (const Rotation& b : rotations) {
+        const int ab = at(a.apply(b.apply(Dir::pz)), a.apply(b.apply(Dir::px)));
+        product[static_cast<std::size_t>(a.index_)][static_cast<std::size_t>(b.index_)] = ab;
+        if (ab == 0) inverse[static_cast<std::size_t>(a.index_)] = b.index_;
+      }
   }
 };
 
@@ -81,17 +92,12 @@ Vec3i Rotation::apply(Vec3i v) const {
 }
 
 Rotation Rotation::operator*(const Rotation& rhs) const {
-  return *from_axes(apply(rhs.apply(Dir::pz)), apply(rhs.apply(Dir::px)));
+  return all()[static_cast<std::size_t>(
+      table().product[static_cast<std::size_t>(index_)][static_cast<std::size_t>(rhs.index_)])];
 }
 
 Rotation Rotation::inverse() const {
-  // The inverse maps world d back to the local face that points along d.
-  Dir local_z = Dir::pz, local_x = Dir::px;
-  for (Dir d : kDirs) {
-    if (apply(d) == Dir::pz) local_z = d;
-    if (apply(d) == Dir::px) local_x = d;
-  }
-  return *from_axes(local_z, local_x);
+  return all()[static_cast<std::size_t>(table().inverse[static_cast<std::size_t>(index_)])];
 }
 
 Eigen::Matrix3d Rotation::matrix() const {
