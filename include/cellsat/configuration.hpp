@@ -2,6 +2,7 @@
 // by position, with interface-aware adjacency, connectivity and articulation points.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -19,6 +20,53 @@ namespace cellsat {
 
 using CellIndex = std::uint32_t;
 inline constexpr CellIndex kNoCell = std::numeric_limits<CellIndex>::max();
+
+// The articulation points of a body of n cells, as flags per cell: `neighbour(v, d)` is
+// the cell connected to v across its face d, or kNoCell. Iterative Tarjan (low-link), so
+// long chains cannot overflow the call stack. Configuration::articulation_points uses it;
+// so does the direct task planner on its own occupancy, where building a Configuration for
+// every candidate park was most of its time.
+template <class Neighbour>
+std::vector<bool> cut_cells(std::size_t n, const Neighbour& neighbour) {
+  std::vector<int> disc(n, -1), low(n, 0);
+  std::vector<bool> cut(n, false);
+  struct Frame {
+    CellIndex v, parent;
+    int next_dir, children;
+  };
+  std::vector<Frame> stack;
+  int time = 0;
+  for (CellIndex root = 0; root < n; ++root) {
+    if (disc[root] >= 0) continue;
+    stack.push_back({root, kNoCell, 0, 0});
+    disc[root] = low[root] = time++;
+    while (!stack.empty()) {
+      Frame& f = stack.back();
+      if (f.next_dir < 6) {
+        const CellIndex w = neighbour(f.v, kDirs[static_cast<std::size_t>(f.next_dir++)]);
+        if (w == kNoCell || w == f.parent) continue;
+        if (disc[w] >= 0) {
+          low[f.v] = std::min(low[f.v], disc[w]);
+        } else {
+          disc[w] = low[w] = time++;
+          ++f.children;
+          stack.push_back({w, f.v, 0, 0});
+        }
+        continue;
+      }
+      const Frame done = f;
+      stack.pop_back();
+      if (!stack.empty()) {
+        Frame& up = stack.back();
+        low[up.v] = std::min(low[up.v], low[done.v]);
+        if (up.parent != kNoCell && low[done.v] >= disc[up.v]) cut[up.v] = true;
+      } else if (done.children > 1) {
+        cut[done.v] = true;
+      }
+    }
+  }
+  return cut;
+}
 
 // One face of one cell, in world directions at that moment.
 struct Site {

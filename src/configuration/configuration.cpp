@@ -92,46 +92,10 @@ bool Configuration::is_connected(const std::vector<bool>& removed) const {
 }
 
 std::vector<CellIndex> Configuration::articulation_points() const {
-  // Iterative Tarjan (low-link) so that long chains cannot overflow the call stack.
-  const std::size_t n = cells_.size();
-  std::vector<int> disc(n, -1), low(n, 0);
-  std::vector<bool> is_cut(n, false);
-  struct Frame { CellIndex v; CellIndex parent; int next_dir; int children; };
-  std::vector<Frame> stack;
-  int time = 0;
-  for (CellIndex root = 0; root < n; ++root) {
-    if (disc[root] >= 0) continue;
-    stack.push_back({root, kNoCell, 0, 0});
-    disc[root] = low[root] = time++;
-    while (!stack.empty()) {
-      Frame& f = stack.back();
-      if (f.next_dir < 6) {
-        const Dir d = kDirs[static_cast<std::size_t>(f.next_dir++)];
-        const CellIndex w = connected_neighbour(f.v, d);
-        if (w == kNoCell || w == f.parent) continue;
-        if (disc[w] >= 0) {
-          low[f.v] = std::min(low[f.v], disc[w]);
-        } else {
-          disc[w] = low[w] = time++;
-          ++f.children;
-          stack.push_back({w, f.v, 0, 0});
-        }
-        continue;
-      }
-      const Frame done = f;
-      stack.pop_back();
-      if (!stack.empty()) {
-        Frame& p = stack.back();
-        low[p.v] = std::min(low[p.v], low[done.v]);
-        if (p.parent != kNoCell && low[done.v] >= disc[p.v]) is_cut[p.v] = true;
-      } else if (done.children > 1) {
-        is_cut[done.v] = true;
-      }
-    }
-  }
+  const std::vector<bool> cut = cut_cells(cells_.size(), [this](CellIndex v, Dir d) { return connected_neighbour(v, d); });
   std::vector<CellIndex> out;
-  for (CellIndex i = 0; i < n; ++i)
-    if (is_cut[i]) out.push_back(i);
+  for (CellIndex i = 0; i < cells_.size(); ++i)
+    if (cut[i]) out.push_back(i);
   return out;
 }
 

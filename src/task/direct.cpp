@@ -276,57 +276,15 @@ class Direct {
     return type_of(c).has_interface(o.inverse().apply(world));
   }
 
-  // The articulation points of the body as state_ and occ_ hold it: those of
-  // Configuration::articulation_points (iterative Tarjan over the connections, faces
-  // touching with an interface on each side), without building a Configuration, which the
-  // park lookahead would do for every candidate.
+  // The articulation points of the body as state_ and occ_ hold it (connections: faces
+  // touching with an interface on each side, as in a Configuration, without building one).
   std::vector<bool> cut_cells() const {
-    const std::size_t n = state_.at.size();
-    const auto neighbour = [&](CellIndex v, Dir d) {
+    return cellsat::cut_cells(state_.at.size(), [this](CellIndex v, Dir d) {
       const CellIndex w = occupant(step(state_.at[v], d));
-      if (w == kNoCell || !interface(v, state_.orientation[v], d) ||
-          !interface(w, state_.orientation[w], opposite(d)))
+      if (w == kNoCell || !interface(v, state_.orientation[v], d) || !interface(w, state_.orientation[w], opposite(d)))
         return kNoCell;
       return w;
-    };
-    std::vector<int> disc(n, -1), low(n, 0);
-    std::vector<bool> cut(n, false);
-    struct Frame {
-      CellIndex v, parent;
-      int next_dir, children;
-    };
-    std::vector<Frame> stack;
-    int time = 0;
-    for (CellIndex root = 0; root < n; ++root) {
-      if (disc[root] >= 0) continue;
-      stack.push_back({root, kNoCell, 0, 0});
-      disc[root] = low[root] = time++;
-      while (!stack.empty()) {
-        Frame& f = stack.back();
-        if (f.next_dir < 6) {
-          const CellIndex w = neighbour(f.v, kDirs[static_cast<std::size_t>(f.next_dir++)]);
-          if (w == kNoCell || w == f.parent) continue;
-          if (disc[w] >= 0) {
-            low[f.v] = std::min(low[f.v], disc[w]);
-          } else {
-            disc[w] = low[w] = time++;
-            ++f.children;
-            stack.push_back({w, f.v, 0, 0});
-          }
-          continue;
-        }
-        const Frame done = f;
-        stack.pop_back();
-        if (!stack.empty()) {
-          Frame& up = stack.back();
-          low[up.v] = std::min(low[up.v], low[done.v]);
-          if (up.parent != kNoCell && low[done.v] >= disc[up.v]) cut[up.v] = true;
-        } else if (done.children > 1) {
-          cut[done.v] = true;
-        }
-      }
-    }
-    return cut;
+    });
   }
 
   void rebuild() {
