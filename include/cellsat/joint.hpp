@@ -306,6 +306,8 @@ struct MotionScene {
 // A step motion whose rows are collision-free, and its clearance (collision.hpp:
 // motion_clearance(...).rows_min, what a plan step records).
 struct CheckedMotion {
+  // Its candidates' rows are built only for those the pick visited (in transfer-length
+  // order; first_free stops at the first free one): the others keep empty rows.
   JointMotion motion;
   double clearance = 0.0;
   std::vector<double> scores;  // per candidate: its clearance, NaN where it collides or where it was
