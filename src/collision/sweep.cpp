@@ -218,13 +218,7 @@ class Sweeper {
     std::size_t best_track = tracks_.size();
     // The lead body's world track first, then the others in their order. The earliest
     // contact wins, ties to the lower track index, so the order changes only the work.
-    std::vector<std::size_t> order;
-    order.reserve(tracks_.size());
-    for (std::size_t i = 0; i < tracks_.size(); ++i)
-      if (tracks_[i].frame < 0 && tracks_[i].body == opt_.lead_body) order.push_back(i);
-    for (std::size_t i = 0; i < tracks_.size(); ++i)
-      if (order.empty() || i != order.front()) order.push_back(i);
-    for (const std::size_t i : order) {
+    const auto certify_track = [&](std::size_t i) {
       const Track& tr = tracks_[i];
       std::optional<Hit> hit;
       if (rows_.size() == 1)
@@ -237,7 +231,13 @@ class Sweeper {
         out.contact = describe(tr, *hit);
         out.contact_body = tr.frame < 0 ? tr.body : -1;
       }
-    }
+    };
+    std::size_t lead = tracks_.size();
+    for (std::size_t i = 0; i < tracks_.size(); ++i)
+      if (tracks_[i].frame < 0 && tracks_[i].body == opt_.lead_body) lead = i;
+    if (lead < tracks_.size()) certify_track(lead);
+    for (std::size_t i = 0; i < tracks_.size(); ++i)
+      if (i != lead) certify_track(i);
     out.checks = checks_;
     return out;
   }
@@ -811,15 +811,21 @@ MotionPhases motion_phases(const ArmMotion& motion) {
   return ph;
 }
 
-std::array<double, 5> travel_bounds(const ArmModel& arm, const std::vector<CarriedCell>& load, const Joints& a,
-                                    const Joints& b) {
-  const Geometry g(arm, load);
+namespace {
+// travel_bounds with the geometry already built (a clearance needs it for every segment).
+std::array<double, 5> segment_bounds(const Geometry& g, const Joints& a, const Joints& b) {
   std::array<double, 5> out{};
   for (int body = 0; body < 5; ++body) {
     const int last = body < kLinks ? body : 4;
     for (int j = 0; j <= last; ++j) out[static_cast<std::size_t>(body)] += std::abs(b[j] - a[j]) * g.R[j][body];
   }
   return out;
+}
+}  // namespace
+
+std::array<double, 5> travel_bounds(const ArmModel& arm, const std::vector<CarriedCell>& load, const Joints& a,
+                                    const Joints& b) {
+  return segment_bounds(Geometry(arm, load), a, b);
 }
 
 std::array<double, 5> chord_deviation_bounds(const ArmModel& arm, const std::vector<CarriedCell>& load,
@@ -941,14 +947,9 @@ Clearance motion_clearance(const CollisionWorld& world, const ArmMotion& motion,
       *nearest = d.nearest;
       return d.best;
     };
-    // seg[r - lo]: the travel bounds of segment r → r + 1 (travel_bounds, with this geometry).
+    // seg[r - lo]: the travel bounds of segment r → r + 1, each computed once.
     std::vector<std::array<double, 5>> seg(hi - lo);
-    for (std::size_t r = lo; r < hi; ++r)
-      for (int body = 0; body < 5; ++body) {
-        double b = 0;
-        for (int j = 0; j <= (body < kLinks ? body : 4); ++j) b += std::abs(q[r + 1][j] - q[r][j]) * geo.R[j][body];
-        seg[r - lo][static_cast<std::size_t>(body)] = b;
-      }
+    for (std::size_t r = lo; r < hi; ++r) seg[r - lo] = segment_bounds(geo, q[r], q[r + 1]);
     // least_only: per measured thing (links, then each carried cell's box and mesh), its
     // distance where last measured and the travel bound since.
     const bool least = measure == ClearanceMeasure::least_only;
