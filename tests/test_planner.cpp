@@ -373,18 +373,22 @@ TEST(Planner, GeneratedBodiesHaveNoFunctionalPartsThatMeet) {
 // the direct planner, end to end with a time limit, returns either a plan the verifier
 // accepts or a failure with its status and a reason; never a plan that does not verify,
 // never an internal error. The counts are printed so the campaign can be run larger
-// (`--cases N`, 2 by default; 0 under the sanitizers, whose runs take minutes a case).
+// (`--cases N`, 2 by default; 0 under the sanitizers, whose runs take minutes a case) and
+// on other sizes (`--cells MIN-MAX`).
 TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
 #ifdef CELLSAT_SANITIZED
   const int cases = test_args::cases(0);
 #else
   const int cases = test_args::cases(2);
 #endif
+  // Sizes cycle through the range (8-16 unless --cells says otherwise), so any prefix of
+  // the campaign covers them evenly.
+  const test_args::CellRange sizes = test_args::cells({8, 16});
   std::mt19937_64 rng(test_args::seed(0x5eedca5eull));
   int made = 0, planned = 0, motions = 0, second = 0;
   std::map<std::string, int> failures;
   for (int c = 0; c < cases; ++c) {
-    const std::size_t n = 8 + static_cast<std::size_t>(c % 9);
+    const std::size_t n = static_cast<std::size_t>(sizes.lo + c % (sizes.hi - sizes.lo + 1));
     auto p = random_problems::random_problem(rng, n, c % 2 == 0);
     if (!p || !random_problems::dock_arm(rng, *p)) continue;
     ++made;
@@ -397,6 +401,8 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
       ++planned;
       motions += static_cast<int>(r.plan->stats.motions);
       if (r.fallback.find("with the landing filter") != std::string::npos) ++second;
+      std::cout << "[ planner  ] case " << c << " (" << n << " cells): " << r.plan->stats.motions << " motions"
+                << (r.fallback.empty() ? "" : "; " + r.fallback.substr(0, 160)) << "\n";
       const VerifyReport v = verify(*p, *r.plan);
       EXPECT_TRUE(v) << "case " << c << ": " << to_string(v.violation->invariant) << " at step "
                      << v.violation->step << ": " << v.violation->message;
@@ -408,7 +414,7 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
     std::cout << "[ planner  ] case " << c << " (" << n << " cells): " << to_string(r.status) << ": "
               << r.message.substr(0, 240) << "\n";
   }
-  std::cout << "[ planner  ] generated problems of 8-16 cells: " << made << " made, " << planned
+  std::cout << "[ planner  ] generated problems of " << sizes.lo << "-" << sizes.hi << " cells: " << made << " made, " << planned
             << " planned and verified (" << motions << " motions in all; " << second
             << " by the second attempt, with the landing filter)";
   for (const auto& [status, count] : failures) std::cout << ", " << count << " " << status;

@@ -1,9 +1,12 @@
 // Command-line knobs for seeded random tests: `--cases N` sets the case count of every
-// random campaign (instead of its default), `--seed S` changes every campaign's seed.
-// CELLSAT_TEST_CASES / CELLSAT_TEST_SEED in the environment do the same for ctest runs.
+// random campaign (instead of its default), `--seed S` changes every campaign's seed, and
+// `--cells MIN-MAX` the body sizes of the campaigns that take it (the end-to-end planner
+// campaign). CELLSAT_TEST_CASES / CELLSAT_TEST_SEED / CELLSAT_TEST_CELLS in the environment
+// do the same for ctest runs.
 #pragma once
 
 #include <cstdint>
+
 
 namespace test_args {
 
@@ -11,6 +14,12 @@ namespace test_args {
 int cases(int fallback);
 // The seed of a campaign: `fallback` unless --seed was given, then fallback ^ seed.
 std::uint64_t seed(std::uint64_t fallback);
+
+// The body sizes of a campaign, [lo, hi]: the fallback unless --cells was given.
+struct CellRange {
+  int lo, hi;
+};
+CellRange cells(CellRange fallback);
 
 void parse(int argc, char** argv);
 
