@@ -285,6 +285,33 @@ TEST(Path, OracleCachesEdges) {
   std::cout << "[ path     ] one crawl evaluation " << first_ms << " ms, cached " << second_ms << " ms\n";
 }
 
+// free_crawls counts the free crawls among the first `targets` crawl targets of either end
+// (the planner keeps a task's route only when its end leaves the arm two of them, so that
+// the arm is not boxed in): checked against crawls evaluated one by one, and its cap
+// `enough` only cuts the count short.
+TEST(Path, FreeCrawlsCountsTheFreeOnesItTries) {
+  const std::vector<Cell> cells = block(3, 3);
+  for (std::size_t targets : {1u, 3u, 8u}) {
+    MotionOracle o(make_body(cells), {}, {}, 5);
+    const DockedState s = start_state(o, site("c00", Dir::pz), site("c11", Dir::pz));
+    std::size_t expected = 0;
+    const auto count = [&](const Site& base, const Site& end, const Joints& q) {
+      std::size_t tried = 0;
+      for (const Site& to : o.crawl_targets(base, end))
+        if (++tried <= targets && o.crawl(base, end, to, q)) ++expected;
+    };
+    count(s.sites[0], s.sites[1], s.q);
+    const auto back = o.switch_base(s.sites[0], s.sites[1], s.q);
+    ASSERT_TRUE(back);
+    count(s.sites[1], s.sites[0], *back);
+    EXPECT_GT(expected, 0u) << targets << " targets";
+    EXPECT_EQ(o.free_crawls(s, targets, 1000), expected) << targets << " targets";
+    for (std::size_t enough = 1; enough <= expected + 1; ++enough)
+      EXPECT_EQ(o.free_crawls(s, targets, enough), std::min(enough, expected)) << targets << " targets";
+    EXPECT_TRUE(o.can_crawl(s, targets));
+  }
+}
+
 // ---- crawl routes ----------------------------------------------------------------------------
 
 TEST(Path, CrawlRoutePassesVerify) {

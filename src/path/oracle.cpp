@@ -230,18 +230,21 @@ std::optional<Joints> MotionOracle::leavable_posture(const std::array<Site, 2>& 
   return std::nullopt;
 }
 
-bool MotionOracle::can_crawl(const DockedState& s, std::size_t targets) {
+std::size_t MotionOracle::free_crawls(const DockedState& s, std::size_t targets, std::size_t enough,
+                                      const std::function<bool()>& stop) {
+  std::size_t found = 0;
+  bool stopped = false;
   const auto moves = [&](const Site& base, const Site& end, const Joints& q) {
     std::size_t tried = 0;
     for (const Site& to : crawl_targets(base, end)) {
-      if (++tried > targets) break;
-      if (crawl(base, end, to, q)) return true;
+      if (found >= enough || ++tried > targets || (stop && (stopped = stop()))) break;
+      if (crawl(base, end, to, q)) ++found;
     }
-    return false;
   };
-  if (moves(s.sites[0], s.sites[1], s.q)) return true;
-  const auto back = switch_base(s.sites[0], s.sites[1], s.q);
-  return back && moves(s.sites[1], s.sites[0], *back);
+  moves(s.sites[0], s.sites[1], s.q);
+  if (found >= enough || stopped) return found;
+  if (const auto back = switch_base(s.sites[0], s.sites[1], s.q)) moves(s.sites[1], s.sites[0], *back);
+  return found;
 }
 
 // The chain T = Rz(θ1) Tz(L1) Rx(θ2) Tz(L2) Rx(θ3) Tz(L3) Rx(θ4) Tz(L4) Rz(θ5) read backwards

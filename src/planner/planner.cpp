@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <exception>
+#include <limits>
 #include <iomanip>
 #include <locale>
 #include <map>
@@ -345,7 +346,13 @@ class Planner {
   // layer checks every move against the body as it stands (connected without the cell,
   // valid after landing, target empty), so an order the task planner did not check is safe.
   static constexpr int kDeferrals = 2;
-  static constexpr std::size_t kReplans = 8;  // direct task plans from where the last one stalled
+  // Direct task plans from where the last one stalled. More route more tasks but not more
+  // of the goal: on sat128, 24 routed 163 tasks, yet the work left after each re-plan stayed
+  // between 70 and 109 tasks (docs/planners.md, "Where sat128 stalls").
+  static constexpr std::size_t kReplans = 8;
+  // Free crawls a direct task's route must leave the arm (route_task).
+  static constexpr std::size_t kFreeCrawlsLeft = 2;
+  static constexpr std::size_t kEveryTarget = std::numeric_limits<std::size_t>::max();
   // Searches only ask whether an edge has a motion (first_free: no clearance measured);
   // the steps a route keeps are evaluated again with the caller's pick (refine_steps).
   JointPlanOptions search_options() const {
@@ -395,7 +402,7 @@ class Planner {
           f->message = task_text(p_, task, r.tasks_done) + ": " + last_route_.why;
           report_unchanged(task, r);
         } else {
-          f = route_task(task, at, out, r, search_joint, budget);
+          f = route_task(task, at, out, r, search_joint, budget, defer);
           if (stopped_ || timed_out_) return std::nullopt;
           if (!f) {
             advanced = true;
@@ -483,7 +490,8 @@ class Planner {
   // it was routed or planning was stopped, else the failure.
   // Its search may spend at most `evaluations` motion evaluations.
   std::optional<PlanResult> route_task(const Task& task, Progress& at, Plan& out, PlanResult& r,
-                                       const JointPlanOptions& search_joint, std::size_t evaluations) {
+                                       const JointPlanOptions& search_joint, std::size_t evaluations,
+                                       bool keep_arm_free) {
     BodyState& state = at.state;
     {
       const std::size_t i = r.tasks_done;  // the task's index in the whole plan
@@ -529,6 +537,14 @@ class Planner {
         t.reason = why;
         opt_.progress(t);
       };
+      const auto no_route = [&](const std::string& why) {
+        report(false, why);
+        last_route_.why = why;
+        PlanResult f = r;
+        f.status = PlanStatus::no_route;
+        f.message = task_text(p_, task, i) + ": " + why;
+        return f;
+      };
       if (!route) {
         // Name the cell in the way, when the carries could not even leave.
         std::string why = route.reason;
@@ -536,13 +552,31 @@ class Planner {
           why += (landing ? "; " + std::to_string(stuck_on_count) + " of the dock lines met '"
                           : "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '") +
                  p_.initial.cell(last_route_.stuck_on).id + "'";
-        report(false, why);
-        last_route_.why = why;
+        PlanResult f = no_route(why);
         if (stopped_ || timed_out_) return std::nullopt;
-        PlanResult f = r;
-        f.status = PlanStatus::no_route;
-        f.message = task_text(p_, task, i) + ": " + why;
         return f;
+      }
+      // A route after which the arm has one free crawl at most (of either end, to any site
+      // within reach) is refused while other tasks remain: with one, the arm can only shuttle
+      // between two docked states, and every later task fails there ("every docked state
+      // the arm can reach was tried (2 states)": sat128 stalled so at its task 94 of 189,
+      // docs/planners.md). The task is put off and its move avoided from here, like a
+      // failed search; the last task of all may leave the arm anywhere.
+      if (keep_arm_free && i + 1 < r.tasks_total) {
+        BodyState after = state;
+        for (const Step& st : route.steps) apply_moves(st, after);
+        MotionOracle end(configuration_of(p_, after), opt_.arm, search_joint, task_seed, reach_);
+        const std::size_t free = end.free_crawls(route.end, kEveryTarget, kFreeCrawlsLeft, ro_.stop);
+        r.evaluations += end.stats().evaluations;
+        last_route_.evaluations += end.stats().evaluations;
+        if (stopped_ || timed_out_) return std::nullopt;
+        if (free < kFreeCrawlsLeft) {
+          last_route_.stuck_on = kNoCell;
+          last_route_.failure = PathFailure::unreachable;
+          return no_route("its route would leave the arm nearly boxed in at " + to_string(route.end.sites[0]) +
+                          " and " + to_string(route.end.sites[1]) + " (" + std::to_string(free) +
+                          " free crawl(s) of either end to any site within reach)");
+        }
       }
       if (joint_.pick != CandidatePick::first_free) {
         if (auto why = refine_steps(route.steps, state, task_seed, reach_)) {
