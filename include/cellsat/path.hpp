@@ -148,7 +148,9 @@ class MotionOracle {
   // collision-free crawl of either end to another free site, trying up to `targets` crawl
   // targets per end in the reach table's order. An arm that came to its sites by moving has
   // one; an arm without one is boxed in (within what was tried), and no task can start.
-  bool can_crawl(const DockedState& s, std::size_t targets = kFirstCrawlsTried) { return free_crawls(s, targets, 1) > 0; }
+  bool can_crawl(const DockedState& s, std::size_t targets = kFirstCrawlsTried) {
+    return free_crawls(s, targets, 1) > 0;
+  }
   // How many of those crawls (each to a different docked state) are free, counting no
   // further than `enough`; `stop`, when given, is asked before each crawl is evaluated and
   // ends the count when it says so.

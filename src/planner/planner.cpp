@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cstdint>
 #include <exception>
-#include <limits>
 #include <iomanip>
+#include <limits>
 #include <locale>
 #include <map>
 #include <memory>
