@@ -414,8 +414,8 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
     std::cout << "[ planner  ] case " << c << " (" << n << " cells): " << to_string(r.status) << ": "
               << r.message.substr(0, 240) << "\n";
   }
-  std::cout << "[ planner  ] generated problems of " << sizes.lo << "-" << sizes.hi << " cells: " << made << " made, " << planned
-            << " planned and verified (" << motions << " motions in all; " << second
+  std::cout << "[ planner  ] generated problems of " << sizes.lo << "-" << sizes.hi << " cells: " << made
+            << " made, " << planned << " planned and verified (" << motions << " motions in all; " << second
             << " by the second attempt, with the landing filter)";
   for (const auto& [status, count] : failures) std::cout << ", " << count << " " << status;
   std::cout << "\n";

@@ -7,7 +7,6 @@
 
 #include <cstdint>
 
-
 namespace test_args {
 
 // The number of random cases a campaign runs: `fallback` unless --cases was given.
