@@ -17,6 +17,9 @@
 #include <vector>
 
 #include "cellsat/path.hpp"
+#include "cellsat/task.hpp"
+#include "cellsat/planner.hpp"
+#include "cellsat/io.hpp"
 #include "cellsat/verify.hpp"
 #include "support/args.hpp"
 #include "support/plan_builder.hpp"
@@ -1002,6 +1005,132 @@ TEST(Path, TransportAlongABarPassesVerify) {
 TEST(Path, TransportAroundAnLPassesVerify) {
   // The far end of one leg of an L to beyond the far end of the other.
   transport_case(ell(7, 7), site("c06", Dir::pz), site("c05", Dir::pz), "c06", {7, 0, 0}, 1, "7+7 L");
+}
+
+// The body of sat28 before task k+1 of its paper plan (replayed at the task level: cells
+// teleported, no arm), and that task.
+struct PaperTaskBody {
+  std::vector<Cell> cells;
+  Configuration body;
+  Task task;
+};
+std::optional<PaperTaskBody> sat28_paper_task(std::size_t k) {
+  auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat28/problem.yaml");
+  if (!p) return std::nullopt;
+  const TaskResult tasks = plan_tasks_paper(*p);
+  if (!tasks || k >= tasks.plan->tasks.size()) return std::nullopt;
+  PaperTaskBody out{{}, replay(*p, *tasks.plan).at(k), tasks.plan->tasks[k]};
+  for (CellIndex i = 0; i < out.body.size(); ++i) out.cells.push_back(out.body.cell(i));
+  return out;
+}
+
+// Short hops: the paper plan of sat28 melts 'com01', a communication cell with its dish up,
+// from [1, 3, 0] across the plate to [11, 5, 0]. Along the fewest hops (one park) every
+// long carry meets the dishes, nozzles and panels of the plate and the search uses its 3000
+// evaluations; the second transport, hops of at most 3 cells, gets it there. The property:
+// with short hops the route passes the verifier and each of its carries is at most 3 cells
+// long (the first transport found nothing), and without them the same search fails. About
+// 20 s in Release: it skips under the sanitizers.
+TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 20 s in Release; its search is exercised by the transport tests";
+#endif
+  const auto at14 = sat28_paper_task(13);
+  ASSERT_TRUE(at14);
+  const std::vector<Cell>& cells = at14->cells;
+  const Configuration& body = at14->body;
+  const Task& task = at14->task;
+  ASSERT_EQ(task.moves.size(), 1u);
+  const std::string cell = body.cell(task.moves[0].cell).id;
+  ASSERT_EQ(cell, "com01");
+  const DockedState s0 = [&] {
+    MotionOracle o(make_body(cells));
+    return start_state(o, site("pwr05", Dir::pz), site("cmp05", Dir::pz));
+  }();
+  RouteOptions with = PlanOptions::default_route();
+  RouteOptions without = with;
+  without.short_hop_cells = 0;
+  MotionOracle a(make_body(cells), {}, {}, 7), b(make_body(cells), {}, {}, 7);
+  const Route r = plan_carry(a, s0, cell, task.moves[0].to, task.moves[0].orientation, with);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, with.max_evaluations);
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  std::size_t longest = 0;  // in cells (L1), over the route's carries
+  Vec3i at = body.cell(body.find(cell)).at;
+  for (const Step& st : r.steps)
+    if (st.op == StepOp::carry) {
+      const Vec3i d = st.moved[0].at - at;
+      longest = std::max<std::size_t>(longest, static_cast<std::size_t>(std::abs(d.x) + std::abs(d.y) + std::abs(d.z)));
+      at = st.moved[0].at;
+    }
+  EXPECT_LE(longest, with.short_hop_cells);
+  const Route old = plan_carry(b, s0, cell, task.moves[0].to, task.moves[0].orientation, without);
+  EXPECT_FALSE(old) << "the fewest hops routed it too: the case no longer shows the short hops";
+  std::cout << "[ path     ] sat28 task 14, com01 to " << to_string(task.moves[0].to) << ": " << r.steps.size()
+            << " motions, " << r.parks << " parks, " << r.evaluations << " evaluations; along the fewest hops: "
+            << to_string(old.failure) << " after " << old.evaluations << "\n";
+}
+
+// Group transport: the paper plan of sat28 sorts its rows with group carries; its first
+// (task 31) moves a row of 5 cells, held by 'sol02', by (−5, −5, 0), farther than one carry
+// reaches, so the reach table refuses it with 0 evaluations. With group parks it is set
+// down on the way, translated, and carried on. The property: the route passes the verifier,
+// every group carry moves the 5 cells as one rigid translation, the row ends where the task
+// puts it, and the same input gives the same steps.
+TEST(Path, GroupTransportCarriesARowFartherThanOneCarryReaches) {
+  const auto at31 = sat28_paper_task(30);
+  ASSERT_TRUE(at31);
+  const std::vector<Cell>& cells = at31->cells;
+  const Configuration& body = at31->body;
+  const Task& task = at31->task;
+  ASSERT_EQ(task.moves.size(), 5u);
+  std::vector<std::string> group;
+  for (const TaskMove& m : task.moves) group.push_back(body.cell(m.cell).id);
+  const DockedState s0 = [&] {
+    MotionOracle o(make_body(cells));
+    return start_state(o, site("nav02", Dir::pz), site("nav03", Dir::pz));
+  }();
+  const Rotation landing = task.moves[0].orientation;
+  RouteOptions opt = PlanOptions::default_route();
+  {
+    RouteOptions none = opt;
+    none.max_transport_parks = 0;
+    MotionOracle o(make_body(cells), {}, {}, 7);
+    const Route r = plan_group_carry(o, s0, group, task.moves[0].to, landing, none);
+    EXPECT_EQ(r.failure, PathFailure::not_reachable) << r.reason;
+    EXPECT_EQ(r.evaluations, 0u);
+  }
+  std::vector<Step> first;
+  for (int run = 0; run < 2; ++run) {
+    MotionOracle o(make_body(cells), {}, {}, 7);
+    const Route r = plan_group_carry(o, s0, group, task.moves[0].to, landing, opt);
+    ASSERT_TRUE(r) << r.reason;
+    EXPECT_GE(r.parks, 1u);
+    EXPECT_LE(r.evaluations, opt.max_evaluations);
+    std::size_t group_carries = 0;
+    Vec3i before = task.moves[0].from;  // the reference cell's position before each carry
+    for (const Step& st : r.steps) {
+      if (st.op != StepOp::carry_group) continue;
+      ++group_carries;
+      ASSERT_EQ(st.moved.size(), group.size());
+      EXPECT_NE(st.moved[0].at, before);
+      for (std::size_t i = 0; i < group.size(); ++i) {
+        EXPECT_EQ(st.moved[i].cell, group[i]);
+        EXPECT_EQ(st.moved[i].at, task.moves[i].from + (st.moved[0].at - task.moves[0].from)) << "not rigid";
+      }
+      before = st.moved[0].at;
+    }
+    EXPECT_EQ(group_carries, r.parks + 1);
+    for (std::size_t i = 0; i < group.size(); ++i) EXPECT_EQ(r.steps.back().moved.at(i).at, task.moves[i].to);
+    EXPECT_TRUE(verified(cells, s0, r.steps));
+    if (run == 0) {
+      first = r.steps;
+      std::cout << "[ path     ] sat28 task 31, a row of 5 to " << to_string(task.moves[0].to) << ": "
+                << r.steps.size() << " motions, " << r.parks << " parks, " << r.evaluations << " evaluations\n";
+    } else {
+      EXPECT_TRUE(same_steps(first, r.steps));
+    }
+  }
 }
 
 // ---- random bodies -----------------------------------------------------------------------------

@@ -252,6 +252,14 @@ struct RouteOptions {
   // along a chain of parks planned on the reach table (transport; see docs/path-planning.md),
   // with up to this many parks (0: no transport; then the max_parks parking above).
   std::size_t max_transport_parks = 16;
+  // When the transport along the fewest hops fails, a second one flies a chain of short hops
+  // (each at most this many cells, L1, from park to park): more parks, but each carry is
+  // short, so it works among functional parts and crowded parks where long ones collide
+  // (docs/path-planning.md). 0: no second transport. The first may then use at most
+  // transport_evaluations of max_evaluations; the second has what is left. (A fixed share,
+  // not a fraction of the budget, so a smaller budget still only cuts a search short.)
+  std::size_t short_hop_cells = 3;
+  std::size_t transport_evaluations = 1500;
   // A carry to a park (or a transport's last hop) may use at most this many evaluations;
   // past that the next park is tried (backtracking).
   std::size_t hop_evaluations = 150;
@@ -307,12 +315,15 @@ Route plan_crawl(MotionOracle& oracle, const DockedState& start, const std::vect
 Route plan_carry(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
                  const Rotation& orientation, const RouteOptions& options = {});
 
-// The crawls and the one group carry (op carry_group) that move the rigid group `cells`
+// The crawls and the group carries (op carry_group) that move the rigid group `cells`
 // (connected among themselves; cells[0] the reference) so that cells[0] lands at `at` in
 // exactly `orientation` (a group has no symmetry to use) and the others move with it. The
 // arm grips any free face of any group cell, from a base outside the group; the body holds
-// together without the group and after landing; functional faces stay clear. No parking.
-// One cell: plan_carry without parks.
+// together without the group and after landing; functional faces stay clear. One group
+// carry first; when none routes and options.max_transport_parks > 0, the group is set down
+// on group parks on the way (translated, each at most 3 cells from the last, in a valid
+// body) and carried on: Route::parks counts them (docs/path-planning.md, "Group
+// transport"). One cell: plan_carry without parks.
 Route plan_group_carry(MotionOracle& oracle, const DockedState& start, const std::vector<std::string>& cells, Vec3i at,
                        const Rotation& orientation, const RouteOptions& options = {});
 

@@ -445,6 +445,20 @@ void add_counts(Route& to, const Route& from) {
   to.cache_hits += from.cache_hits;
 }
 
+// `total` (counts of every search tried) becomes the route `r`: its steps, end and parks.
+void take_route(Route& total, Route&& r) {
+  total.steps = std::move(r.steps);
+  total.end = r.end;
+  total.parks = r.parks;
+  total.failure = PathFailure::none;
+  total.reason.clear();
+}
+
+std::int64_t l1(Vec3i d) {
+  return std::abs(static_cast<std::int64_t>(d.x)) + std::abs(static_cast<std::int64_t>(d.y)) +
+         std::abs(static_cast<std::int64_t>(d.z));
+}
+
 std::int64_t d2(Vec3i a, Vec3i b) {
   const Vec3i d = a - b;
   return static_cast<std::int64_t>(d.x) * d.x + static_cast<std::int64_t>(d.y) * d.y +
@@ -468,7 +482,7 @@ struct TransportGraph {
 };
 
 TransportGraph transport_graph(const Configuration& body, const ReachTable& reach, CellIndex x, Vec3i at,
-                               double radius) {
+                               double radius, std::size_t hop_cells = 0) {
   TransportGraph g;
   const Vec3i from = body.cell(x).at;
   const auto occupied = [&](Vec3i p) {
@@ -531,6 +545,7 @@ TransportGraph transport_graph(const Configuration& body, const ReachTable& reac
         const Vec3i q = g.nodes[k2];
         const Vec3i dd = q - b.at;
         if (std::abs(dd.x) > span || std::abs(dd.y) > span || std::abs(dd.z) > span || q == b.front) continue;
+        if (hop_cells > 0 && static_cast<std::size_t>(l1(q - p)) > hop_cells) continue;
         for (Dir d : kDirs) {
           const Vec3i e = step(q, d);
           if (occupied(e) || e == b.front) continue;
@@ -790,6 +805,41 @@ std::string no_landing_reason(const LandingCheck& c) {
   return "from every site within reach, every docking posture meets the body";
 }
 
+// The second transport (RouteOptions::short_hop_cells): the transport graph with only the hops
+// of at most that many cells, flown with what is left of the budget after `used`. `tried` is
+// false when it does not run: off, no budget left, no chain, a chain longer than allowed, or
+// (given `same`) no hop dropped, so it would repeat that transport.
+struct ShortHops {
+  bool tried = false;
+  std::optional<Route> route;
+  Route counts;
+  PathFailure failure = PathFailure::unreachable;
+  std::string why;
+};
+ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x, const std::string& cell, Vec3i at,
+                     const std::vector<Rotation>& landings, const RouteOptions& options, std::size_t used,
+                     const TransportGraph* same) {
+  ShortHops out;
+  if (options.short_hop_cells == 0 || used >= options.max_evaluations) return out;
+  const TransportGraph g = transport_graph(oracle.body(), oracle.reach(), x, at, oracle.reach_radius(),
+                                           options.short_hop_cells);
+  const int hops = g.to_go[0];
+  if ((same && g.next == same->next) || hops < 0 ||
+      static_cast<std::size_t>(std::max(hops - 1, 1)) > options.max_transport_parks)
+    return out;
+  RouteOptions rest = options;
+  rest.max_evaluations = options.max_evaluations - used;
+  Transport t(g, cell, at, landings, rest, oracle.reach());
+  out.tried = true;
+  out.route = t.run(oracle, start, 0);
+  out.counts = t.total;
+  out.failure = t.total.failure == PathFailure::none ? PathFailure::unreachable : t.total.failure;
+  out.why = "along " + std::to_string(hops) + " hops of at most " + std::to_string(options.short_hop_cells) +
+            " cells: " + (t.total.failure == PathFailure::none ? "no chain worked" : t.total.reason) + " (" +
+            std::to_string(t.hops_tried) + " hops tried; last: " + t.last_reason + ")";
+  return out;
+}
+
 // plan_carry with at most `parks` intermediate parks (the budget covers the whole route);
 // `after_park`: the cell was parked on the way already.
 Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std::string& cell, Vec3i at,
@@ -836,6 +886,8 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
   Route total;
   add_counts(total, direct);
   // Transport: no single carry reaches the target (reach table); a chain of parks does.
+  // First along the fewest hops; if that fails, along short hops (more parks, but short
+  // carries get through where long ones meet functional parts and crowded parks).
   if (direct.failure == PathFailure::not_reachable && options.max_transport_parks > 0) {
     const TransportGraph g = transport_graph(body, oracle.reach(), x, at, oracle.reach_radius());
     const int hops = g.to_go[0];
@@ -847,27 +899,35 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
       return failed(PathFailure::not_reachable, direct.reason + "; the shortest chain of parks needs " +
                                                     std::to_string(hops - 1) + " parks, more than " +
                                                     std::to_string(options.max_transport_parks) + " allowed");
-    Transport t(g, cell, at, landings, options, oracle.reach());
+    RouteOptions first_transport = options;
+    if (options.short_hop_cells > 0)
+      first_transport.max_evaluations = std::min(options.max_evaluations, options.transport_evaluations);
+    Transport t(g, cell, at, landings, first_transport, oracle.reach());
     auto r = t.run(oracle, start, 0);
     add_counts(total, t.total);
+    std::string why = "carrying '" + cell + "' along a chain of " + std::to_string(hops - 1) + " park(s): " +
+                      (t.total.failure == PathFailure::none ? "no chain worked" : t.total.reason) + " (" +
+                      std::to_string(t.hops_tried) + " hops tried; last: " + t.last_reason + ")";
+    PathFailure failure = t.total.failure == PathFailure::none ? PathFailure::unreachable : t.total.failure;
+    // The short hops, when the first transport failed within its share (or used the share, not
+    // the whole budget).
+    const bool cut_by_budget = t.total.failure == PathFailure::budget &&
+                               first_transport.max_evaluations >= options.max_evaluations;
+    if (!r && t.total.failure != PathFailure::stopped && !cut_by_budget) {
+      ShortHops s = short_hops(oracle, start, x, cell, at, landings, options, t.evaluations, &g);
+      add_counts(total, s.counts);
+      if (s.tried) {
+        r = std::move(s.route);
+        why += "; then " + s.why;
+        failure = s.failure;
+      }
+    }
     if (r) {
-      total.steps = std::move(r->steps);
-      total.end = r->end;
-      total.parks = r->parks;
-      total.failure = PathFailure::none;
-      total.reason.clear();
+      take_route(total, std::move(*r));
       return total;
     }
-    if (t.total.failure == PathFailure::budget || t.total.failure == PathFailure::stopped) {
-      total.failure = t.total.failure;
-      total.reason = "carrying '" + cell + "' along a chain of " + std::to_string(hops - 1) + " park(s): " +
-                     t.total.reason + " (" + std::to_string(t.hops_tried) + " hops tried; last: " + t.last_reason + ")";
-      return total;
-    }
-    total.failure = PathFailure::unreachable;
-    total.reason = direct.reason + "; no chain of " + std::to_string(hops - 1) + " park(s) worked (" +
-                   std::to_string(t.hops_tried) + " hops tried, " + std::to_string(total.evaluations) +
-                   " evaluations; last: " + t.last_reason + ")";
+    total.failure = failure;
+    total.reason = failure == PathFailure::unreachable ? direct.reason + "; " + why : why;
     return total;
   }
   // Park: put the cell down on a free position next to the body, as near the middle of the
@@ -972,6 +1032,18 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
   total.failure = total.evaluations >= options.max_evaluations ? PathFailure::budget : direct.failure;
   total.reason = direct.reason + "; and no park leads there (" + std::to_string(tried) + " park positions tried, " +
                  std::to_string(parks) + " park(s) at most)";
+  // Last, from the route's start only: a chain of short hops (the parks above are near the
+  // middle of the way, so one long carry on either side).
+  if (!after_park && total.failure != PathFailure::budget) {
+    ShortHops s = short_hops(oracle, start, x, cell, at, landings, options, total.evaluations, nullptr);
+    add_counts(total, s.counts);
+    if (s.route) {
+      take_route(total, std::move(*s.route));
+    } else if (s.tried) {
+      total.failure = s.failure;
+      total.reason += "; then " + s.why;
+    }
+  }
   return total;
 }
 
@@ -988,71 +1060,224 @@ Route plan_carry(MotionOracle& oracle, const DockedState& start, const std::stri
   }
 }
 
+namespace {
+
+// A single group carry (no parks): the crawls and the one carry_group.
+Route group_carry_search(MotionOracle& oracle, const DockedState& start, const std::vector<std::string>& cells, Vec3i at,
+                         const Rotation& orientation, const RouteOptions& options) {
+  if (cells.size() == 1) {
+    RouteOptions one = options;
+    one.max_parks = 0;
+    return plan_carry(oracle, start, cells[0], at, orientation, one);
+  }
+  const Configuration& body = oracle.body();
+  if (cells.empty()) return failed(PathFailure::invalid_request, "the group is empty");
+  std::vector<bool> in_group(body.size(), false);
+  std::vector<CellIndex> idx;
+  for (const std::string& c : cells) {
+    const CellIndex i = body.find(c);
+    if (i == kNoCell) return failed(PathFailure::invalid_request, "no cell '" + c + "' in the body");
+    if (in_group[i]) return failed(PathFailure::invalid_request, "the group names '" + c + "' twice");
+    in_group[i] = true;
+    idx.push_back(i);
+  }
+  {
+    std::vector<bool> outside(body.size(), true);
+    for (CellIndex i : idx) outside[i] = false;
+    CellIndex count = 0;
+    body.components(outside, &count);
+    if (count != 1)
+      return failed(PathFailure::invalid_request, "the group's cells are not connected among themselves");
+  }
+  if (!body.is_connected(in_group))
+    return failed(PathFailure::body_breaks, "without the group the body falls apart: it cannot be carried");
+  const Cell& ref = body.cell(idx[0]);
+  const Rotation D = orientation * ref.orientation.inverse();
+  Configuration after(body.catalog_ptr());
+  bool moves = false;
+  for (CellIndex i = 0; i < body.size(); ++i)
+    if (!in_group[i]) after.add(body.cell(i));
+  for (CellIndex i : idx) {
+    Cell c = body.cell(i);
+    const Vec3i p = at + D.apply(c.at - ref.at);
+    const Rotation r = D * c.orientation;
+    moves = moves || p != c.at || r != c.orientation;
+    c.at = p;
+    c.orientation = r;
+    if (after.add(std::move(c)))
+      return failed(PathFailure::invalid_request, "the group's landing overlaps a cell at " + to_string(p));
+  }
+  if (!moves) {
+    Route r;  // already there
+    r.end = start;
+    return r;
+  }
+  if (auto d = after.validate(false))
+    return failed(PathFailure::body_breaks, "landing the group leaves no valid body: " + d->message);
+  Search s(oracle, options);
+  s.carrying = true;
+  s.group = cells;
+  s.at = at;
+  s.landings = {orientation};
+  for (const std::string& c : cells)
+    for (const Site& g : free_faces(oracle, c)) s.goals.push_back(g);
+  return s.run(start);
+}
+
+// A group carry that no single carry makes, flown through group parks: the group set down
+// on the way, translated in its orientation as it stands, each park at most kGroupHopCells
+// cells (L1) from the last, never where it was set down before on this chain, in a valid
+// body; nearest the target first, park_candidates per level (refusals of the reach table
+// do not count), max_transport_parks deep, each hop a group carry search capped at
+// hop_evaluations of what is left of the budget. Depth-first backtracking.
+class GroupTransport {
+ public:
+  static constexpr std::int64_t kGroupHopCells = 3;
+  GroupTransport(const std::vector<std::string>& cells, Vec3i at, const Rotation& orientation,
+                 const RouteOptions& options)
+      : cells_(cells), at_(at), orientation_(orientation), opt_(options) {}
+  Route total;  // counts over every hop tried; failure and reason when the budget or a stop ended it
+  std::size_t hops_tried = 0;
+  std::string last_reason;
+
+  std::optional<Route> run(MotionOracle& o, const DockedState& start, std::size_t depth) {
+    const Configuration& body = o.body();
+    const Cell& ref = body.cell(body.find(cells_[0]));
+    if (auto last = hop(o, start, at_, orientation_)) return last;
+    if (ended() || depth >= opt_.max_transport_parks) return std::nullopt;
+    const Vec3i here = ref.at;
+    if (path_.empty()) path_.push_back(here);
+    std::vector<Vec3i> parks;
+    for (std::int64_t x = -kGroupHopCells; x <= kGroupHopCells; ++x)
+      for (std::int64_t y = -kGroupHopCells; y <= kGroupHopCells; ++y)
+        for (std::int64_t z = -kGroupHopCells; z <= kGroupHopCells; ++z) {
+          const Vec3i v{static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)};
+          const Vec3i q = here + v;
+          if (l1(v) == 0 || l1(v) > kGroupHopCells || std::find(path_.begin(), path_.end(), q) != path_.end()) continue;
+          if (translated(body, v)) parks.push_back(q);
+        }
+    std::sort(parks.begin(), parks.end(), [&](Vec3i a, Vec3i b) {
+      const std::int64_t la = l1(a - at_), lb = l1(b - at_);
+      if (la != lb) return la < lb;
+      if (d2(a, at_) != d2(b, at_)) return d2(a, at_) < d2(b, at_);
+      return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
+    });
+    std::size_t tried = 0;
+    for (Vec3i q : parks) {
+      if (tried >= opt_.park_candidates) break;
+      auto leg = hop(o, start, q, ref.orientation);
+      if (ended()) return std::nullopt;
+      if (!leg) {
+        if (last_failure_ != PathFailure::not_reachable) ++tried;  // the reach table's refusals cost nothing
+        continue;
+      }
+      ++tried;
+      MotionOracle next(*translated(body, q - here), o.arm(), o.joint_options(), o.seed(), o.shared_reach());
+      path_.push_back(q);
+      auto rest = run(next, leg->end, depth + 1);
+      path_.pop_back();
+      if (rest) {
+        leg->steps.insert(leg->steps.end(), rest->steps.begin(), rest->steps.end());
+        leg->end = rest->end;
+        leg->parks = 1 + rest->parks;
+        return leg;
+      }
+      if (ended()) return std::nullopt;
+    }
+    return std::nullopt;
+  }
+  bool ended() const { return total.failure == PathFailure::budget || total.failure == PathFailure::stopped; }
+
+ private:
+  const std::vector<std::string>& cells_;
+  Vec3i at_;
+  Rotation orientation_;
+  const RouteOptions& opt_;
+  PathFailure last_failure_ = PathFailure::none;
+  std::vector<Vec3i> path_;  // where the group was set down so far (and its start): never again
+
+  // The body with the group moved by v (orientations kept); nullopt when that overlaps a cell
+  // or leaves no valid body.
+  std::optional<Configuration> translated(const Configuration& body, Vec3i v) const {
+    std::vector<bool> in(body.size(), false);
+    for (const std::string& c : cells_) in[body.find(c)] = true;
+    Configuration out(body.catalog_ptr());
+    for (CellIndex i = 0; i < body.size(); ++i)
+      if (!in[i]) out.add(body.cell(i));
+    for (CellIndex i = 0; i < body.size(); ++i)
+      if (in[i]) {
+        Cell c = body.cell(i);
+        c.at = c.at + v;
+        if (out.add(std::move(c))) return std::nullopt;
+      }
+    if (out.validate(false)) return std::nullopt;
+    return out;
+  }
+  // One group carry search to `to` (the reference cell's position) in `orientation`.
+  std::optional<Route> hop(MotionOracle& o, const DockedState& start, Vec3i to, const Rotation& orientation) {
+    if (total.evaluations >= opt_.max_evaluations) {
+      total.failure = PathFailure::budget;
+      total.reason = "no route within " + std::to_string(opt_.max_evaluations) + " motion evaluations";
+      return std::nullopt;
+    }
+    RouteOptions sub = opt_;
+    sub.max_evaluations = std::min(opt_.hop_evaluations, opt_.max_evaluations - total.evaluations);
+    const Route r = group_carry_search(o, start, cells_, to, orientation, sub);
+    add_counts(total, r);
+    last_failure_ = r.failure;
+    if (r.failure != PathFailure::not_reachable) ++hops_tried;
+    if (r.failure == PathFailure::stopped) {
+      total.failure = PathFailure::stopped;
+      total.reason = r.reason;
+      return std::nullopt;
+    }
+    if (!r) {
+      if (r.failure != PathFailure::not_reachable)
+        last_reason = "hop of the group to " + to_string(to) + ": " + r.reason;
+      return std::nullopt;
+    }
+    return r;
+  }
+};
+
+}  // namespace
+
 Route plan_group_carry(MotionOracle& oracle, const DockedState& start, const std::vector<std::string>& cells, Vec3i at,
                        const Rotation& orientation, const RouteOptions& options) {
   try {
-    if (cells.size() == 1) {
-      RouteOptions one = options;
-      one.max_parks = 0;
-      return plan_carry(oracle, start, cells[0], at, orientation, one);
+    const bool parks = cells.size() >= 2 && options.max_transport_parks > 0;
+    // As for one cell: with parks allowed, the single carry may use direct_evaluations; a carry
+    // the reach table allows but no motion achieves would spend the whole budget proving it.
+    RouteOptions first = options;
+    if (parks) first.max_evaluations = std::min(options.max_evaluations, options.direct_evaluations);
+    Route direct = group_carry_search(oracle, start, cells, at, orientation, first);
+    const bool capped = direct.failure == PathFailure::budget && first.max_evaluations < options.max_evaluations;
+    if (!parks || direct ||
+        !(capped || direct.failure == PathFailure::unreachable || direct.failure == PathFailure::not_reachable))
+      return direct;
+    GroupTransport t(cells, at, orientation, options);
+    add_counts(t.total, direct);  // the budget covers the single carry tried first
+    auto r = t.run(oracle, start, 0);
+    Route out = t.total;
+    if (r) {
+      take_route(out, std::move(*r));
+      return out;
     }
-    const Configuration& body = oracle.body();
-    if (cells.empty()) return failed(PathFailure::invalid_request, "the group is empty");
-    std::vector<bool> in_group(body.size(), false);
-    std::vector<CellIndex> idx;
-    for (const std::string& c : cells) {
-      const CellIndex i = body.find(c);
-      if (i == kNoCell) return failed(PathFailure::invalid_request, "no cell '" + c + "' in the body");
-      if (in_group[i]) return failed(PathFailure::invalid_request, "the group names '" + c + "' twice");
-      in_group[i] = true;
-      idx.push_back(i);
+    if (!t.ended()) {
+      out.failure = t.hops_tried == 0 ? PathFailure::not_reachable : PathFailure::unreachable;
+      out.reason = direct.reason + "; and no chain of group parks worked (" + std::to_string(t.hops_tried) +
+                   " hops tried" + (t.last_reason.empty() ? "" : "; last: " + t.last_reason) + ")";
+    } else {
+      out.reason = "carrying the group along parks: " + t.total.reason + " (" + std::to_string(t.hops_tried) +
+                   " hops tried" + (t.last_reason.empty() ? "" : "; last: " + t.last_reason) + ")";
     }
-    {
-      std::vector<bool> outside(body.size(), true);
-      for (CellIndex i : idx) outside[i] = false;
-      CellIndex count = 0;
-      body.components(outside, &count);
-      if (count != 1)
-        return failed(PathFailure::invalid_request, "the group's cells are not connected among themselves");
-    }
-    if (!body.is_connected(in_group))
-      return failed(PathFailure::body_breaks, "without the group the body falls apart: it cannot be carried");
-    const Cell& ref = body.cell(idx[0]);
-    const Rotation D = orientation * ref.orientation.inverse();
-    Configuration after(body.catalog_ptr());
-    bool moves = false;
-    for (CellIndex i = 0; i < body.size(); ++i)
-      if (!in_group[i]) after.add(body.cell(i));
-    for (CellIndex i : idx) {
-      Cell c = body.cell(i);
-      const Vec3i p = at + D.apply(c.at - ref.at);
-      const Rotation r = D * c.orientation;
-      moves = moves || p != c.at || r != c.orientation;
-      c.at = p;
-      c.orientation = r;
-      if (after.add(std::move(c)))
-        return failed(PathFailure::invalid_request, "the group's landing overlaps a cell at " + to_string(p));
-    }
-    if (!moves) {
-      Route r;  // already there
-      r.end = start;
-      return r;
-    }
-    if (auto d = after.validate(false))
-      return failed(PathFailure::body_breaks, "landing the group leaves no valid body: " + d->message);
-    Search s(oracle, options);
-    s.carrying = true;
-    s.group = cells;
-    s.at = at;
-    s.landings = {orientation};
-    for (const std::string& c : cells)
-      for (const Site& g : free_faces(oracle, c)) s.goals.push_back(g);
-    return s.run(start);
+    return out;
   } catch (const std::exception& e) {
     return failed(PathFailure::invalid_request, std::string("internal error: ") + e.what());
   } catch (...) {
     return failed(PathFailure::invalid_request, "internal error");
   }
 }
+
 
 }  // namespace cellsat
