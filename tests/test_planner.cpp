@@ -632,4 +632,25 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
             << not_repeated << " searches not made again; fallback: " << fallback_text(r) << "\n";
 }
 
+// End to end with the paper's planner on the 28-cell example: its melt carries cross the
+// plate through chains of short hops, and its sort moves whole rows through group parks
+// (docs/path-planning.md), so every one of its 65 tasks is routed and the plan verified.
+// Its direct plan, moving only what must move, has fewer motions. (Release suite only.)
+TEST(PlannerExamples, Sat28PaperPlansAndVerifies) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "the 28-cell end-to-end plan runs in the Release suite only";
+#endif
+  std::optional<Problem> p;
+  PlanResult r;
+  plan_example_verified("sat28", paper_options(), p, r);
+  if (HasFatalFailure()) return;
+  const PlanStats& s = r.plan->stats;
+  EXPECT_EQ(r.tasks_done, r.tasks_total);
+  EXPECT_GT(s.group_carries, 0u) << "the sort's rows move as groups";
+  EXPECT_GE(s.carries + s.group_carries, 2 * p->initial.size()) << "the paper carries every cell twice at least";
+  EXPECT_TRUE(r.fallback.empty()) << r.fallback;
+  std::cout << "[ sat28    ] paper: " << motion_counts(s) << ", " << s.group_carries << " group carries; duration "
+            << s.duration_s << " s; planning " << s.time_ms.total << " ms; " << r.evaluations << " evaluations\n";
+}
+
 }  // namespace

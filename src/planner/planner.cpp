@@ -350,6 +350,10 @@ class Planner {
   // of the goal: on sat128, 24 routed 163 tasks, yet the work left after each re-plan stayed
   // between 70 and 109 tasks (docs/planners.md, "Where sat128 stalls").
   static constexpr std::size_t kReplans = 8;
+  // Park positions a carry of a fixed-order task tries per park (route_task; the route
+  // options' default, 6, stays for direct tasks). With 6, sat28's paper plan stopped at task
+  // 58 (a grow carry, 6 parks tried in 1000 evaluations); with 12 it plans.
+  static constexpr std::size_t kFixedOrderParkCandidates = 12;
   // Free crawls a direct task's route must leave the arm (route_task).
   static constexpr std::size_t kFreeCrawlsLeft = 2;
   static constexpr std::size_t kEveryTarget = std::numeric_limits<std::size_t>::max();
@@ -488,10 +492,11 @@ class Planner {
 
   // One task routed from `at` (its steps appended to `out`, counted in `r`); nullopt when
   // it was routed or planning was stopped, else the failure.
-  // Its search may spend at most `evaluations` motion evaluations.
+  // Its search may spend at most `evaluations` motion evaluations. `deferrable`: a direct
+  // task, which route_tasks may put off (it must leave the arm room to move).
   std::optional<PlanResult> route_task(const Task& task, Progress& at, Plan& out, PlanResult& r,
                                        const JointPlanOptions& search_joint, std::size_t evaluations,
-                                       bool keep_arm_free) {
+                                       bool deferrable) {
     BodyState& state = at.state;
     {
       const std::size_t i = r.tasks_done;  // the task's index in the whole plan
@@ -501,6 +506,9 @@ class Planner {
       MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach_);
       RouteOptions budget = ro_;
       budget.max_evaluations = evaluations;
+      // A task of a fixed order (the paper's) that fails ends the plan, while a direct task
+      // is put off and the order re-planned: its carries try more parks before giving up.
+      if (!deferrable) budget.park_candidates = std::max(budget.park_candidates, kFixedOrderParkCandidates);
       Route route;
       const TaskMove& held = task.moves[0];
       if (task.group()) {
@@ -562,7 +570,7 @@ class Planner {
       // the arm can reach was tried (2 states)": sat128 stalled so at its task 94 of 189,
       // docs/planners.md). The task is put off and its move avoided from here, like a
       // failed search; the last task of all may leave the arm anywhere.
-      if (keep_arm_free && i + 1 < r.tasks_total) {
+      if (deferrable && i + 1 < r.tasks_total) {
         BodyState after = state;
         for (const Step& st : route.steps) apply_moves(st, after);
         MotionOracle end(configuration_of(p_, after), opt_.arm, search_joint, task_seed, reach_);
