@@ -260,6 +260,9 @@ struct RouteOptions {
   // not a fraction of the budget, so a smaller budget still only cuts a search short.)
   std::size_t short_hop_cells = 3;
   std::size_t transport_evaluations = 1500;
+  // plan_group_carry: a group carry that no single carry makes is flown through group parks
+  // (the group set down on the way, translated), with max_transport_parks > 0.
+  bool group_transport = true;
   // A carry to a park (or a transport's last hop) may use at most this many evaluations;
   // past that the next park is tried (backtracking).
   std::size_t hop_evaluations = 150;
@@ -320,7 +323,8 @@ Route plan_carry(MotionOracle& oracle, const DockedState& start, const std::stri
 // exactly `orientation` (a group has no symmetry to use) and the others move with it. The
 // arm grips any free face of any group cell, from a base outside the group; the body holds
 // together without the group and after landing; functional faces stay clear. One group
-// carry first; when none routes and options.max_transport_parks > 0, the group is set down
+// carry first; when none routes, options.group_transport is set and
+// options.max_transport_parks > 0, the group is set down
 // on group parks on the way (translated, each at most 3 cells from the last, in a valid
 // body) and carried on: Route::parks counts them (docs/path-planning.md, "Group
 // transport"). One cell: plan_carry without parks.

@@ -1201,15 +1201,12 @@ class GroupTransport {
   std::optional<Configuration> translated(const Configuration& body, Vec3i v) const {
     std::vector<bool> in(body.size(), false);
     for (const std::string& c : cells_) in[body.find(c)] = true;
-    Configuration out(body.catalog_ptr());
-    for (CellIndex i = 0; i < body.size(); ++i)
-      if (!in[i]) out.add(body.cell(i));
-    for (CellIndex i = 0; i < body.size(); ++i)
-      if (in[i]) {
-        Cell c = body.cell(i);
-        c.at = c.at + v;
-        if (out.add(std::move(c))) return std::nullopt;
-      }
+    Configuration out(body.catalog_ptr());  // the cells in the body's order, as with_cell_at keeps it
+    for (CellIndex i = 0; i < body.size(); ++i) {
+      Cell c = body.cell(i);
+      if (in[i]) c.at = c.at + v;
+      if (out.add(std::move(c))) return std::nullopt;  // overlap
+    }
     if (out.validate(false)) return std::nullopt;
     return out;
   }
@@ -1245,7 +1242,7 @@ class GroupTransport {
 Route plan_group_carry(MotionOracle& oracle, const DockedState& start, const std::vector<std::string>& cells, Vec3i at,
                        const Rotation& orientation, const RouteOptions& options) {
   try {
-    const bool parks = cells.size() >= 2 && options.max_transport_parks > 0;
+    const bool parks = cells.size() >= 2 && options.group_transport && options.max_transport_parks > 0;
     // As for one cell: with parks allowed, the single carry may use direct_evaluations; a carry
     // the reach table allows but no motion achieves would spend the whole budget proving it.
     RouteOptions first = options;

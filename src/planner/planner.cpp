@@ -352,7 +352,11 @@ class Planner {
   static constexpr std::size_t kReplans = 8;
   // Park positions a carry of a fixed-order task tries per park (route_task; the route
   // options' default, 6, stays for direct tasks). With 6, sat28's paper plan stopped at task
-  // 58 (a grow carry, 6 parks tried in 1000 evaluations); with 12 it plans.
+  // 58 (a grow carry, 6 parks tried in 1000 evaluations); with 12 it plans. Deferrable tasks
+  // fly neither short hops nor group parks (RouteOptions::short_hop_cells, group_transport):
+  // with them the direct planner's first attempt kept a paper task plan it would otherwise
+  // have re-planned, and generated case 13 of 12 cells took 350 motions instead of 198
+  // (docs/planners.md).
   static constexpr std::size_t kFixedOrderParkCandidates = 12;
   // Free crawls a direct task's route must leave the arm (route_task).
   static constexpr std::size_t kFreeCrawlsLeft = 2;
@@ -506,9 +510,15 @@ class Planner {
       MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach_);
       RouteOptions budget = ro_;
       budget.max_evaluations = evaluations;
-      // A task of a fixed order (the paper's) that fails ends the plan, while a direct task
-      // is put off and the order re-planned: its carries try more parks before giving up.
-      if (!deferrable) budget.park_candidates = std::max(budget.park_candidates, kFixedOrderParkCandidates);
+      // A task of a fixed order (the paper's) that fails ends the plan, so its carries try
+      // more parks, chains of short hops and group parks before giving up. A deferrable task
+      // is put off and the order re-planned instead: a better order beats a long detour.
+      if (deferrable) {
+        budget.short_hop_cells = 0;
+        budget.group_transport = false;
+      } else {
+        budget.park_candidates = std::max(budget.park_candidates, kFixedOrderParkCandidates);
+      }
       Route route;
       const TaskMove& held = task.moves[0];
       if (task.group()) {
