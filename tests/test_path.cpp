@@ -84,6 +84,12 @@ DockedState start_state(const MotionOracle& o, const Site& a, const Site& b) {
   return s;
 }
 
+// The arm's start docked at a and b in the body of `cells` (start_state on a fresh oracle).
+DockedState start_in(const std::vector<Cell>& cells, const Site& a, const Site& b) {
+  MotionOracle o(make_body(cells));
+  return start_state(o, a, b);
+}
+
 // World joint points of posture q seen from base site `base`.
 std::array<Eigen::Vector3d, 5> world_points(const Configuration& body, const Site& base, const Joints& q) {
   const Eigen::Isometry3d B = site_frame(body.cell(body.find(base.cell)).at, base.face);
@@ -903,10 +909,7 @@ TEST(Path, GroupCarryPassesVerify) {
 // regrips it, and carries it on; the whole route passes the verifier.
 TEST(Path, ParkAndRegripPassesVerify) {
   const std::vector<Cell> cells = block(8, 1);
-  const DockedState s0 = [&] {
-    MotionOracle o(make_body(cells));
-    return start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
-  }();
+  const DockedState s0 = start_in(cells, site("c00", Dir::pz), site("c10", Dir::pz));
   {
     MotionOracle o(make_body(cells), {}, {}, 7);
     RouteOptions none;
@@ -1007,15 +1010,15 @@ TEST(Path, TransportAroundAnLPassesVerify) {
   transport_case(ell(7, 7), site("c06", Dir::pz), site("c05", Dir::pz), "c06", {7, 0, 0}, 1, "7+7 L");
 }
 
-// The body of sat28 before task k+1 of its paper plan (replayed at the task level: cells
+// The body of an example before task k+1 of its paper plan (replayed at the task level: cells
 // teleported, no arm), and that task.
 struct PaperTaskBody {
   std::vector<Cell> cells;
   Configuration body;
   Task task;
 };
-std::optional<PaperTaskBody> sat28_paper_task(std::size_t k) {
-  auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat28/problem.yaml");
+std::optional<PaperTaskBody> paper_task(const std::string& example, std::size_t k) {
+  auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/" + example + "/problem.yaml");
   if (!p) return std::nullopt;
   const TaskResult tasks = plan_tasks_paper(*p);
   if (!tasks || k >= tasks.plan->tasks.size()) return std::nullopt;
@@ -1035,7 +1038,7 @@ TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "about 20 s in Release; its search is exercised by the transport tests";
 #endif
-  const auto at14 = sat28_paper_task(13);
+  const auto at14 = paper_task("sat28", 13);
   ASSERT_TRUE(at14);
   const std::vector<Cell>& cells = at14->cells;
   const Configuration& body = at14->body;
@@ -1043,10 +1046,7 @@ TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
   ASSERT_EQ(task.moves.size(), 1u);
   const std::string cell = body.cell(task.moves[0].cell).id;
   ASSERT_EQ(cell, "com01");
-  const DockedState s0 = [&] {
-    MotionOracle o(make_body(cells));
-    return start_state(o, site("pwr05", Dir::pz), site("cmp05", Dir::pz));
-  }();
+  const DockedState s0 = start_in(cells, site("pwr05", Dir::pz), site("cmp05", Dir::pz));
   RouteOptions with = PlanOptions::default_route();
   RouteOptions without = with;
   without.short_hop_cells = 0;
@@ -1071,6 +1071,43 @@ TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
             << to_string(old.failure) << " after " << old.evaluations << "\n";
 }
 
+// Short hops start next to the cell: sat128's paper plan melts 'sol02', a solar panel in the
+// plate's first row, across the 8 x 16 plate to [11, 17, 0]. With the arm docked far from it
+// (at 'nav12' / 'nav13', about 15 cells away) every capped hop also had to cross the plate,
+// and none routed; the arm now crawls next to the cell first. The property: the route
+// passes the verifier, its first carry comes after crawls that leave an end within 2 cells
+// of the cell, and it stays within the budget. (Release only: about 10 s.)
+TEST(Path, ShortHopsCrawlNextToAFarCellFirst) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 10 s in Release; the transport tests exercise the same search";
+#endif
+  const auto at7 = paper_task("sat128", 6);
+  ASSERT_TRUE(at7);
+  const std::vector<Cell>& cells = at7->cells;
+  const Configuration& body = at7->body;
+  const Task& task = at7->task;
+  const std::string cell = body.cell(task.moves[0].cell).id;
+  ASSERT_EQ(cell, "sol02");
+  const DockedState s0 = start_in(cells, site("nav12", Dir::pz), site("nav13", Dir::pz));
+  RouteOptions opt = PlanOptions::default_route();
+  opt.max_evaluations = 6000;
+  opt.park_candidates = 12;
+  MotionOracle o(make_body(cells), {}, {}, 7);
+  const Route r = plan_carry(o, s0, cell, task.moves[0].to, task.moves[0].orientation, opt);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, opt.max_evaluations);
+  const auto first_carry =
+      std::find_if(r.steps.begin(), r.steps.end(), [](const Step& st) { return st.op != StepOp::crawl; });
+  ASSERT_NE(first_carry, r.steps.begin()) << "the arm was far: crawls come first";
+  const Vec3i from = body.cell(body.find(cell)).at;
+  const Vec3i base = body.cell(body.find(first_carry->base.cell)).at - from;
+  EXPECT_LE(std::abs(base.x) + std::abs(base.y) + std::abs(base.z), 4) << "the first carry's base is far from the cell";
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  std::cout << "[ path     ] sat128 task 7, sol02 to " << to_string(task.moves[0].to) << " from an arm 15 cells away: "
+            << r.steps.size() << " motions, " << (first_carry - r.steps.begin()) << " crawls first, " << r.parks
+            << " parks, " << r.evaluations << " evaluations\n";
+}
+
 // Group transport: the paper plan of sat28 sorts its rows with group carries; its first
 // (task 31) moves a row of 5 cells, held by 'sol02', by (−5, −5, 0), farther than one carry
 // reaches, so the reach table refuses it with 0 evaluations. With group parks it is set
@@ -1078,7 +1115,7 @@ TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
 // every group carry moves the 5 cells as one rigid translation, the row ends where the task
 // puts it, and the same input gives the same steps.
 TEST(Path, GroupTransportCarriesARowFartherThanOneCarryReaches) {
-  const auto at31 = sat28_paper_task(30);
+  const auto at31 = paper_task("sat28", 30);
   ASSERT_TRUE(at31);
   const std::vector<Cell>& cells = at31->cells;
   const Configuration& body = at31->body;
@@ -1086,10 +1123,7 @@ TEST(Path, GroupTransportCarriesARowFartherThanOneCarryReaches) {
   ASSERT_EQ(task.moves.size(), 5u);
   std::vector<std::string> group;
   for (const TaskMove& m : task.moves) group.push_back(body.cell(m.cell).id);
-  const DockedState s0 = [&] {
-    MotionOracle o(make_body(cells));
-    return start_state(o, site("nav02", Dir::pz), site("nav03", Dir::pz));
-  }();
+  const DockedState s0 = start_in(cells, site("nav02", Dir::pz), site("nav03", Dir::pz));
   const Rotation landing = task.moves[0].orientation;
   RouteOptions opt = PlanOptions::default_route();
   {

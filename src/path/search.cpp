@@ -809,6 +809,7 @@ std::string no_landing_reason(const LandingCheck& c) {
 // of at most that many cells, flown with what is left of the budget after `used`. `tried` is
 // false when it does not run: off, no budget left, no chain, a chain longer than allowed, or
 // (given `same`) no hop dropped, so it would repeat that transport.
+constexpr std::int64_t kApproachCells = 2;  // "next to the cell": a docked end this near it (L1)
 struct ShortHops {
   bool tried = false;
   std::optional<Route> route;
@@ -829,10 +830,40 @@ ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x
     return out;
   RouteOptions rest = options;
   rest.max_evaluations = options.max_evaluations - used;
-  Transport t(g, cell, at, landings, rest, oracle.reach());
   out.tried = true;
-  out.route = t.run(oracle, start, 0);
-  out.counts = t.total;
+  // The arm first crawls next to the cell, when neither end is: each hop's search is capped
+  // (hop_evaluations), and a first hop that must also cross the body to the cell runs out.
+  const Configuration& body = oracle.body();
+  const Vec3i from = body.cell(x).at;
+  const auto near = [&](const std::string& id) {
+    const CellIndex i = body.find(id);
+    return i != kNoCell && i != x && l1(body.cell(i).at - from) <= kApproachCells;
+  };
+  Route approach;
+  approach.end = start;
+  if (!near(start.sites[0].cell) && !near(start.sites[1].cell)) {
+    std::vector<Site> goals;
+    for (CellIndex i = 0; i < body.size(); ++i)
+      if (near(body.cell(i).id))
+        for (Dir d : kDirs)
+          if (oracle.free_site(Site{body.cell(i).id, d})) goals.push_back(Site{body.cell(i).id, d});
+    RouteOptions crawl = rest;
+    crawl.max_evaluations = rest.max_evaluations / 2;
+    const Route r = plan_crawl(oracle, start, goals, crawl);
+    add_counts(out.counts, r);
+    if (r.failure == PathFailure::stopped) {
+      out.failure = PathFailure::stopped;
+      out.why = r.reason;
+      return out;
+    }
+    if (r) approach = r;
+    rest.max_evaluations -= std::min(rest.max_evaluations, r.evaluations);
+  }
+  Transport t(g, cell, at, landings, rest, oracle.reach());
+  out.route = t.run(oracle, approach.end, 0);
+  if (out.route && !approach.steps.empty())
+    out.route->steps.insert(out.route->steps.begin(), approach.steps.begin(), approach.steps.end());
+  add_counts(out.counts, t.total);
   out.failure = t.total.failure == PathFailure::none ? PathFailure::unreachable : t.total.failure;
   out.why = "along " + std::to_string(hops) + " hops of at most " + std::to_string(options.short_hop_cells) +
             " cells: " + (t.total.failure == PathFailure::none ? "no chain worked" : t.total.reason) + " (" +

@@ -358,6 +358,9 @@ class Planner {
   // have re-planned, and generated case 13 of 12 cells took 350 motions instead of 198
   // (docs/planners.md).
   static constexpr std::size_t kFixedOrderParkCandidates = 12;
+  // And motion evaluations per task, at least: sat128's paper plan carries its melt cells
+  // across the 16-cell plate in 8 parks; its seventh (a solar panel) needs about 3700.
+  static constexpr std::size_t kFixedOrderEvaluations = 6000;
   // Free crawls a direct task's route must leave the arm (route_task).
   static constexpr std::size_t kFreeCrawlsLeft = 2;
   static constexpr std::size_t kEveryTarget = std::numeric_limits<std::size_t>::max();
@@ -518,6 +521,7 @@ class Planner {
         budget.group_transport = false;
       } else {
         budget.park_candidates = std::max(budget.park_candidates, kFixedOrderParkCandidates);
+        budget.max_evaluations = std::max(budget.max_evaluations, kFixedOrderEvaluations);
       }
       Route route;
       const TaskMove& held = task.moves[0];
