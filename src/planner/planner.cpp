@@ -350,17 +350,16 @@ class Planner {
   // of the goal: on sat128, 24 routed 163 tasks, yet the work left after each re-plan stayed
   // between 70 and 109 tasks (docs/planners.md, "Where sat128 stalls").
   static constexpr std::size_t kReplans = 8;
-  // Park positions a carry of a fixed-order task tries per park (route_task; the route
-  // options' default, 6, stays for direct tasks). With 6, sat28's paper plan stopped at task
-  // 58 (a grow carry, 6 parks tried in 1000 evaluations); with 12 it plans. Deferrable tasks
-  // fly neither short hops nor group parks (RouteOptions::short_hop_cells, group_transport):
-  // with them the direct planner's first attempt kept a paper task plan it would otherwise
-  // have re-planned, and generated case 13 of 12 cells took 350 motions instead of 198
-  // (docs/planners.md).
-  static constexpr std::size_t kFixedOrderParkCandidates = 12;
-  // And motion evaluations per task, at least: sat128's paper plan carries its melt cells
-  // across the 16-cell plate in 8 parks; its seventh (a solar panel) needs about 3700.
-  static constexpr std::size_t kFixedOrderEvaluations = 6000;
+  // A fixed-order task's carries try this many times the route options' park positions per
+  // park and motion evaluations (route_task; 12 and 6000 with the defaults). With 6 parks,
+  // sat28's paper plan stopped at task 58 (a grow carry, 6 parks tried in 1000 evaluations);
+  // sat128's seventh melt carry (a solar panel across the plate) needs about 3700
+  // evaluations. A multiple, not a floor, so that a caller's smaller budget (0: none) holds.
+  // Deferrable tasks fly neither short hops nor group parks (RouteOptions::short_hop_cells,
+  // group_transport): with them the direct planner's first attempt kept a paper task plan it
+  // would otherwise have re-planned, and generated case 13 of 12 cells took 350 motions
+  // instead of 198 (docs/path-planning.md, "Short hops").
+  static constexpr std::size_t kFixedOrderEffort = 2;
   // Free crawls a direct task's route must leave the arm (route_task).
   static constexpr std::size_t kFreeCrawlsLeft = 2;
   static constexpr std::size_t kEveryTarget = std::numeric_limits<std::size_t>::max();
@@ -520,8 +519,8 @@ class Planner {
         budget.short_hop_cells = 0;
         budget.group_transport = false;
       } else {
-        budget.park_candidates = std::max(budget.park_candidates, kFixedOrderParkCandidates);
-        budget.max_evaluations = std::max(budget.max_evaluations, kFixedOrderEvaluations);
+        budget.park_candidates *= kFixedOrderEffort;
+        budget.max_evaluations *= kFixedOrderEffort;
       }
       Route route;
       const TaskMove& held = task.moves[0];
