@@ -80,6 +80,11 @@ constexpr bool fits_int32(Vec3i p) {
 
 std::string to_string(Vec3i p);  // "[x, y, z]"
 
+// How many cell steps apart a displacement is (L1 length).
+constexpr std::int64_t l1(Vec3i v) {
+  return (v.x < 0 ? -v.x : v.x) + (v.y < 0 ? -v.y : v.y) + (v.z < 0 ? -v.z : v.z);
+}
+
 struct Vec3iHash {
   std::size_t operator()(const Vec3i& p) const noexcept {
     // splitmix-style mixing: lattice positions are small and clustered.

@@ -454,11 +454,6 @@ void take_route(Route& total, Route&& r) {
   total.reason.clear();
 }
 
-std::int64_t l1(Vec3i d) {
-  return std::abs(static_cast<std::int64_t>(d.x)) + std::abs(static_cast<std::int64_t>(d.y)) +
-         std::abs(static_cast<std::int64_t>(d.z));
-}
-
 std::int64_t d2(Vec3i a, Vec3i b) {
   const Vec3i d = a - b;
   return static_cast<std::int64_t>(d.x) * d.x + static_cast<std::int64_t>(d.y) * d.y +

@@ -65,7 +65,6 @@ std::size_t unfilled_positions(const Problem& p, const Placement& placement) {
 }
 
 namespace {
-std::int64_t l1(Vec3i v) { return std::llabs(v.x) + std::llabs(v.y) + std::llabs(v.z); }
 
 // Whether placement a is preferred over b when both leave the same number to move.
 bool preferred(const Placement& a, const Placement& b) {

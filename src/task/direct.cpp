@@ -35,7 +35,6 @@ namespace {
 
 using Cost = std::int64_t;
 
-std::int64_t l1(Vec3i v) { return std::llabs(v.x) + std::llabs(v.y) + std::llabs(v.z); }
 std::int64_t sq(Vec3i v) { return v.x * v.x + v.y * v.y + v.z * v.z; }
 
 using task_detail::failure;
