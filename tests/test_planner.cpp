@@ -653,4 +653,27 @@ TEST(PlannerExamples, Sat28PaperPlansAndVerifies) {
             << s.duration_s << " s; planning " << s.time_ms.total << " ms; " << r.evaluations << " evaluations\n";
 }
 
+// The paper's order is fixed, so its carries get four times the route options' motion
+// evaluations (route_task): sat128's twelfth melt carry (`sol03`, a solar panel carried across
+// the 8 x 16 plate) needs 6338, more than twice the default 3000, and with 6000 the paper
+// plan stopped there. The run stops once that task is reported: all 12 must have routed.
+TEST(PlannerExamples, Sat128PaperRoutesItsFirstTwelveMeltCarries) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "the 128-cell carries run in the Release suite only";
+#endif
+  auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat128/problem.yaml");
+  ASSERT_TRUE(p) << p.error.to_string();
+  PlanOptions o = paper_options();
+  std::vector<TaskProgress> heard;
+  o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
+  o.stop = [&] { return heard.size() >= 12; };
+  const PlanResult r = plan(*p, o);
+  EXPECT_EQ(r.status, PlanStatus::stopped) << r.message;
+  ASSERT_EQ(heard.size(), 12u);
+  for (const TaskProgress& t : heard) EXPECT_TRUE(t.ok) << t.task << ": " << t.reason;
+  EXPECT_GT(heard.back().evaluations, 2 * PlanOptions::default_route().max_evaluations) << heard.back().task;
+  std::cout << "[ sat128   ] paper: " << heard.back().task << ": " << heard.back().steps << " motions, "
+            << heard.back().parks << " parks, " << heard.back().evaluations << " evaluations\n";
+}
+
 }  // namespace

@@ -350,16 +350,20 @@ class Planner {
   // of the goal: on sat128, 24 routed 163 tasks, yet the work left after each re-plan stayed
   // between 70 and 109 tasks (docs/planners.md, "Where sat128 stalls").
   static constexpr std::size_t kReplans = 8;
-  // A fixed-order task's carries try this many times the route options' park positions per
-  // park and motion evaluations (route_task; 12 and 6000 with the defaults). With 6 parks,
-  // sat28's paper plan stopped at task 58 (a grow carry, 6 parks tried in 1000 evaluations);
-  // sat128's seventh melt carry (a solar panel across the plate) needs about 3700
-  // evaluations. A multiple, not a floor, so that a caller's smaller budget (0: none) holds.
+  // A fixed-order task's carries try these multiples of the route options' park positions
+  // per park and motion evaluations (route_task; 12 and 12,000 with the defaults). With 6
+  // parks, sat28's paper plan stopped at task 58 (a grow carry, 6 parks tried in 1000
+  // evaluations). sat128's seventh melt carry (a solar panel across the plate) needs about
+  // 3700 evaluations and its twelfth (`sol03`) 6338; with 6000 the paper plan stopped there,
+  // with 12,000 it routes 29 tasks. Four times the parks changed nothing on either example
+  // and made failures slower. Multiples, not floors, so that a caller's smaller budget (0:
+  // none) holds.
   // Deferrable tasks fly neither short hops nor group parks (RouteOptions::short_hop_cells,
   // group_transport): with them the direct planner's first attempt kept a paper task plan it
   // would otherwise have re-planned, and generated case 13 of 12 cells took 350 motions
   // instead of 198 (docs/path-planning.md, "Short hops").
-  static constexpr std::size_t kFixedOrderEffort = 2;
+  static constexpr std::size_t kFixedOrderParks = 2;
+  static constexpr std::size_t kFixedOrderEvaluations = 4;
   // Free crawls a direct task's route must leave the arm (route_task).
   static constexpr std::size_t kFreeCrawlsLeft = 2;
   static constexpr std::size_t kEveryTarget = std::numeric_limits<std::size_t>::max();
@@ -519,8 +523,8 @@ class Planner {
         budget.short_hop_cells = 0;
         budget.group_transport = false;
       } else {
-        budget.park_candidates *= kFixedOrderEffort;
-        budget.max_evaluations *= kFixedOrderEffort;
+        budget.park_candidates *= kFixedOrderParks;
+        budget.max_evaluations *= kFixedOrderEvaluations;
       }
       Route route;
       const TaskMove& held = task.moves[0];
