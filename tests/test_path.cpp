@@ -1011,19 +1011,21 @@ TEST(Path, TransportAroundAnLPassesVerify) {
 }
 
 // The body of an example before task k+1 of its paper plan (replayed at the task level: cells
-// teleported, no arm), and that task.
+// teleported, no arm), that task, and the id of the cell it carries (a group: the held one).
 struct PaperTaskBody {
   std::vector<Cell> cells;
   Configuration body;
   Task task;
+  std::string cell;
 };
 std::optional<PaperTaskBody> paper_task(const std::string& example, std::size_t k) {
   auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/" + example + "/problem.yaml");
   if (!p) return std::nullopt;
   const TaskResult tasks = plan_tasks_paper(*p);
   if (!tasks || k >= tasks.plan->tasks.size()) return std::nullopt;
-  PaperTaskBody out{{}, replay(*p, *tasks.plan).at(k), tasks.plan->tasks[k]};
+  PaperTaskBody out{{}, replay(*p, *tasks.plan).at(k), tasks.plan->tasks[k], {}};
   for (CellIndex i = 0; i < out.body.size(); ++i) out.cells.push_back(out.body.cell(i));
+  out.cell = out.body.cell(out.task.moves.at(0).cell).id;
   return out;
 }
 
@@ -1044,7 +1046,7 @@ TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
   const Configuration& body = at14->body;
   const Task& task = at14->task;
   ASSERT_EQ(task.moves.size(), 1u);
-  const std::string cell = body.cell(task.moves[0].cell).id;
+  const std::string& cell = at14->cell;
   ASSERT_EQ(cell, "com01");
   const DockedState s0 = start_in(cells, site("pwr05", Dir::pz), site("cmp05", Dir::pz));
   RouteOptions with = PlanOptions::default_route();
@@ -1059,8 +1061,7 @@ TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
   Vec3i at = body.cell(body.find(cell)).at;
   for (const Step& st : r.steps)
     if (st.op == StepOp::carry) {
-      const Vec3i d = st.moved[0].at - at;
-      longest = std::max<std::size_t>(longest, static_cast<std::size_t>(std::abs(d.x) + std::abs(d.y) + std::abs(d.z)));
+      longest = std::max<std::size_t>(longest, static_cast<std::size_t>(l1(st.moved[0].at - at)));
       at = st.moved[0].at;
     }
   EXPECT_LE(longest, with.short_hop_cells);
@@ -1086,7 +1087,7 @@ TEST(Path, ShortHopsCrawlNextToAFarCellFirst) {
   const std::vector<Cell>& cells = at7->cells;
   const Configuration& body = at7->body;
   const Task& task = at7->task;
-  const std::string cell = body.cell(task.moves[0].cell).id;
+  const std::string& cell = at7->cell;
   ASSERT_EQ(cell, "sol02");
   const DockedState s0 = start_in(cells, site("nav12", Dir::pz), site("nav13", Dir::pz));
   RouteOptions opt = PlanOptions::default_route();
@@ -1100,8 +1101,8 @@ TEST(Path, ShortHopsCrawlNextToAFarCellFirst) {
       std::find_if(r.steps.begin(), r.steps.end(), [](const Step& st) { return st.op != StepOp::crawl; });
   ASSERT_NE(first_carry, r.steps.begin()) << "the arm was far: crawls come first";
   const Vec3i from = body.cell(body.find(cell)).at;
-  const Vec3i base = body.cell(body.find(first_carry->base.cell)).at - from;
-  EXPECT_LE(std::abs(base.x) + std::abs(base.y) + std::abs(base.z), 4) << "the first carry's base is far from the cell";
+  EXPECT_LE(l1(body.cell(body.find(first_carry->base.cell)).at - from), 4)
+      << "the first carry's base is far from the cell";
   EXPECT_TRUE(verified(cells, s0, r.steps));
   std::cout << "[ path     ] sat128 task 7, sol02 to " << to_string(task.moves[0].to) << " from an arm 15 cells away: "
             << r.steps.size() << " motions, " << (first_carry - r.steps.begin()) << " crawls first, " << r.parks

@@ -830,16 +830,13 @@ ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x
   // (hop_evaluations), and a first hop that must also cross the body to the cell runs out.
   const Configuration& body = oracle.body();
   const Vec3i from = body.cell(x).at;
-  const auto near = [&](const std::string& id) {
-    const CellIndex i = body.find(id);
-    return i != kNoCell && i != x && l1(body.cell(i).at - from) <= kApproachCells;
-  };
+  const auto near = [&](CellIndex i) { return i != kNoCell && i != x && l1(body.cell(i).at - from) <= kApproachCells; };
   Route approach;
   approach.end = start;
-  if (!near(start.sites[0].cell) && !near(start.sites[1].cell)) {
+  if (!near(body.find(start.sites[0].cell)) && !near(body.find(start.sites[1].cell))) {
     std::vector<Site> goals;
     for (CellIndex i = 0; i < body.size(); ++i)
-      if (near(body.cell(i).id))
+      if (near(i))
         for (Dir d : kDirs)
           if (oracle.free_site(Site{body.cell(i).id, d})) goals.push_back(Site{body.cell(i).id, d});
     RouteOptions crawl = rest;
