@@ -1109,6 +1109,45 @@ TEST(Path, ShortHopsCrawlNextToAFarCellFirst) {
             << " parks, " << r.evaluations << " evaluations\n";
 }
 
+// A transport may start by stepping back: sat128's paper plan melts 'sol12', a solar panel
+// lying in the plate ([2, 6, 0], its panels up and down) with neighbours on +x and +y, to
+// [10, 29, 0]. Only its -x and -y faces can be gripped, only from bases on the side faces of
+// the plate's edge, and no carry from there lands it nearer the target: every hop one
+// nearer failed, and task 42 stopped the plan. A first hop one hop farther (to the plate's
+// edge, from where it can be lifted over the plate) is now tried after the level ones. The
+// property: the route passes the verifier within a quarter of the paper tasks' budget (four
+// times the defaults' evaluations, twice the park positions), and its first carry takes the
+// cell farther from the target. (Release only: about 12 s.)
+TEST(Path, TransportStepsBackWhereNoNearerHopLeaves) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 12 s in Release; the transport tests exercise the same search";
+#endif
+  const auto at42 = paper_task("sat128", 41);
+  ASSERT_TRUE(at42);
+  const std::vector<Cell>& cells = at42->cells;
+  const Configuration& body = at42->body;
+  const Task& task = at42->task;
+  const std::string& cell = at42->cell;
+  ASSERT_EQ(cell, "sol12");
+  const DockedState s0 = start_in(cells, site("cmp08", Dir::pz), site("cmp09", Dir::pz));
+  RouteOptions opt = PlanOptions::default_route();
+  opt.max_evaluations *= 4;
+  opt.park_candidates *= 2;
+  MotionOracle o(make_body(cells), {}, {}, 7);
+  const Route r = plan_carry(o, s0, cell, task.moves[0].to, task.moves[0].orientation, opt);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, opt.max_evaluations);
+  const auto first_carry =
+      std::find_if(r.steps.begin(), r.steps.end(), [](const Step& st) { return st.op == StepOp::carry; });
+  ASSERT_NE(first_carry, r.steps.end());
+  const Vec3i from = body.cell(body.find(cell)).at, to = task.moves[0].to;
+  EXPECT_GT(l1(first_carry->moved.at(0).at - to), l1(from - to)) << "the first carry brought the cell nearer";
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  std::cout << "[ path     ] sat128 task 42, sol12 to " << to_string(to) << ": first carry to "
+            << to_string(first_carry->moved.at(0).at) << ", " << r.steps.size() << " motions, " << r.parks
+            << " parks, " << r.evaluations << " evaluations\n";
+}
+
 // Group transport: the paper plan of sat28 sorts its rows with group carries; its first
 // (task 31) moves a row of 5 cells, held by 'sol02', by (−5, −5, 0), farther than one carry
 // reaches, so the reach table refuses it with 0 evaluations. With group parks it is set

@@ -653,11 +653,14 @@ TEST(PlannerExamples, Sat28PaperPlansAndVerifies) {
             << s.duration_s << " s; planning " << s.time_ms.total << " ms; " << r.evaluations << " evaluations\n";
 }
 
-// The paper's order is fixed, so its carries get four times the route options' motion
-// evaluations (route_task): sat128's twelfth melt carry (`sol03`, a solar panel carried across
-// the 8 x 16 plate) needs 6338, more than twice the default 3000, and with 6000 the paper
-// plan stopped there. The run stops once that task is reported: all 12 must have routed.
-TEST(PlannerExamples, Sat128PaperRoutesItsFirstTwelveMeltCarries) {
+// The paper's order is fixed, so its carries get sixteen times the route options' motion
+// evaluations (route_task): sat128's 33rd melt carry (`thr07`, a thruster carried across the
+// 8 x 16 plate to the tip of the intermediate) needs 24,115, more than eight times the
+// default 3000, and with 24,000 the paper plan stopped there. Its 42nd (`sol12`, a panel
+// lying in the plate) can only leave by a first hop away from its target (the transport's
+// hops back, Path.TransportStepsBackWhereNoNearerHopLeaves); without them it stopped there.
+// The run stops once task 42 is reported: all 42 must have routed. (About 100 s in Release.)
+TEST(PlannerExamples, Sat128PaperRoutesItsFirst42MeltCarries) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "the 128-cell carries run in the Release suite only";
 #endif
@@ -666,13 +669,19 @@ TEST(PlannerExamples, Sat128PaperRoutesItsFirstTwelveMeltCarries) {
   PlanOptions o = paper_options();
   std::vector<TaskProgress> heard;
   o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
-  o.stop = [&] { return heard.size() >= 12; };
+  o.stop = [&] { return heard.size() >= 42; };
   const PlanResult r = plan(*p, o);
   EXPECT_EQ(r.status, PlanStatus::stopped) << r.message;
-  ASSERT_EQ(heard.size(), 12u);
-  for (const TaskProgress& t : heard) EXPECT_TRUE(t.ok) << t.task << ": " << t.reason;
-  EXPECT_GT(heard.back().evaluations, 2 * PlanOptions::default_route().max_evaluations) << heard.back().task;
-  std::cout << "[ sat128   ] paper: " << heard.back().task << ": " << heard.back().steps << " motions, "
+  ASSERT_EQ(heard.size(), 42u);
+  std::size_t most = 0;
+  for (const TaskProgress& t : heard) {
+    EXPECT_TRUE(t.ok) << t.task << ": " << t.reason;
+    most = std::max(most, t.evaluations);
+  }
+  EXPECT_GT(most, 8 * PlanOptions::default_route().max_evaluations);
+  EXPECT_NE(heard.back().task.find("'sol12'"), std::string::npos) << heard.back().task;
+  std::cout << "[ sat128   ] paper: " << heard.size() << " tasks routed, at most " << most
+            << " evaluations a task; " << heard.back().task << ": " << heard.back().steps << " motions, "
             << heard.back().parks << " parks, " << heard.back().evaluations << " evaluations\n";
 }
 

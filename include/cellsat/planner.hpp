@@ -68,7 +68,7 @@ struct PlanOptions {
   // Per-task search budgets (its `stop` is replaced by ours). The planner's defaults allow
   // more than the path layer's own: up to 3 parks and 3000 motion evaluations per task,
   // which the 16-cell example needs (its melt carries reach across the whole plate).
-  // The paper's tasks, whose order is fixed, get twice the park positions, four times the
+  // The paper's tasks, whose order is fixed, get twice the park positions, sixteen times the
   // evaluations, and short hops and group parks; the direct planner's tasks, which it puts
   // off and re-plans, get neither transport (docs/path-planning.md, "Short hops").
   // route.landing_filter set: every direct attempt uses it, and there is no second one.

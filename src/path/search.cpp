@@ -632,14 +632,17 @@ class Transport {
       if (ha + ta != hb + tb) return ha + ta < hb + tb;
       return a < b;
     });
-    // From the start, after those: a few short hops that bring the cell no nearer (a cell
-    // held only from awkward bases, a corner's, is often carried a little way only).
+    // From the start, after those: a few short hops that bring the cell no nearer, then a
+    // few that take it one hop farther (a cell held only from awkward bases, a corner's or
+    // a panel's in a plate, is often carried a little way only, and sometimes only away).
+    const auto to_go = [&](int k) { return g_.to_go[static_cast<std::size_t>(k)]; };
     std::size_t nearer = cand.size();
     if (node == 0) {
       std::vector<int> side;
       for (int k : g_.next[0])
-        if (k != 1 && g_.to_go[static_cast<std::size_t>(k)] == d) side.push_back(k);
+        if (k != 1 && (to_go(k) == d || to_go(k) == d + 1)) side.push_back(k);
       std::sort(side.begin(), side.end(), [&](int a, int b) {
+        if (to_go(a) != to_go(b)) return to_go(a) < to_go(b);
         const Vec3i pa = g_.nodes[static_cast<std::size_t>(a)], pb = g_.nodes[static_cast<std::size_t>(b)];
         const std::int64_t ha = d2(pa, here), hb = d2(pb, here);
         if (ha != hb) return ha < hb;
@@ -649,13 +652,14 @@ class Transport {
       });
       cand.insert(cand.end(), side.begin(), side.end());
     }
-    std::size_t tried = 0, tried_side = 0;
+    std::size_t tried = 0, tried_level = 0, tried_back = 0;
     for (std::size_t ci = 0; ci < cand.size(); ++ci) {
       const int k = cand[ci];
       if (stop_) break;
       const bool sideways = ci >= nearer;
+      std::size_t& side_count = to_go(k) > d ? tried_back : tried_level;
       if (!sideways && tried >= opt_.park_candidates) continue;
-      if (sideways && tried_side >= kSidewaysHops) break;
+      if (sideways && side_count >= kSidewaysHops) continue;
       const Vec3i p = g_.nodes[static_cast<std::size_t>(k)];
       // Orientations at the park that leave a valid body and let the reach table do the next hop.
       std::vector<Rotation> here_ok;
@@ -664,7 +668,7 @@ class Transport {
         if (onward(parked, k)) here_ok.push_back(r);
       }
       if (here_ok.empty() || !Search::any_carry_base(body, o.reach(), {cell_}, p, here_ok, grips_in(body, x))) continue;
-      ++(sideways ? tried_side : tried);
+      ++(sideways ? side_count : tried);
       auto l1 = leg(o, start, p, here_ok);
       if (stop_) return std::nullopt;
       if (!l1) continue;

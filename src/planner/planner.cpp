@@ -351,19 +351,20 @@ class Planner {
   // between 70 and 109 tasks (docs/planners.md, "Where sat128 stalls").
   static constexpr std::size_t kReplans = 8;
   // A fixed-order task's carries try these multiples of the route options' park positions
-  // per park and motion evaluations (route_task; 12 and 12,000 with the defaults). With 6
+  // per park and motion evaluations (route_task; 12 and 48,000 with the defaults). With 6
   // parks, sat28's paper plan stopped at task 58 (a grow carry, 6 parks tried in 1000
   // evaluations). sat128's seventh melt carry (a solar panel across the plate) needs about
   // 3700 evaluations and its twelfth (`sol03`) 6338; with 6000 the paper plan stopped there,
-  // with 12,000 it routes 29 tasks. Four times the parks changed nothing on either example
-  // and made failures slower. Multiples, not floors, so that a caller's smaller budget (0:
-  // none) holds.
+  // with 12,000 at task 30 (an arm that lands each carry at the intermediate's far tip
+  // crawls back 12 times), with 24,000 at task 33 (24,115 needed), with 48,000 at task 60.
+  // Four times the parks changed nothing on either example and made failures slower.
+  // Multiples, not floors, so that a caller's smaller budget (0: none) holds.
   // Deferrable tasks fly neither short hops nor group parks (RouteOptions::short_hop_cells,
   // group_transport): with them the direct planner's first attempt kept a paper task plan it
   // would otherwise have re-planned, and generated case 13 of 12 cells took 350 motions
   // instead of 198 (docs/path-planning.md, "Short hops").
   static constexpr std::size_t kFixedOrderParks = 2;
-  static constexpr std::size_t kFixedOrderEvaluations = 4;
+  static constexpr std::size_t kFixedOrderEvaluations = 16;
   // Free crawls a direct task's route must leave the arm (route_task).
   static constexpr std::size_t kFreeCrawlsLeft = 2;
   static constexpr std::size_t kEveryTarget = std::numeric_limits<std::size_t>::max();
