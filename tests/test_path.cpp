@@ -1117,10 +1117,11 @@ TEST(Path, ShortHopsCrawlNextToAFarCellFirst) {
 // edge, from where it can be lifted over the plate) is now tried after the level ones. The
 // property: the route passes the verifier within a quarter of the paper tasks' budget (four
 // times the defaults' evaluations, twice the park positions), and its first carry takes the
-// cell farther from the target. (Release only: about 12 s.)
+// cell farther from the target; with RouteOptions::hops_back off, the same search fails.
+// (Release only: about 15 s.)
 TEST(Path, TransportStepsBackWhereNoNearerHopLeaves) {
 #ifdef CELLSAT_SANITIZED
-  GTEST_SKIP() << "about 12 s in Release; the transport tests exercise the same search";
+  GTEST_SKIP() << "about 15 s in Release; the transport tests exercise the same search";
 #endif
   const auto at42 = paper_task("sat128", 41);
   ASSERT_TRUE(at42);
@@ -1143,9 +1144,15 @@ TEST(Path, TransportStepsBackWhereNoNearerHopLeaves) {
   const Vec3i from = body.cell(body.find(cell)).at, to = task.moves[0].to;
   EXPECT_GT(l1(first_carry->moved.at(0).at - to), l1(from - to)) << "the first carry brought the cell nearer";
   EXPECT_TRUE(verified(cells, s0, r.steps));
+  RouteOptions level = opt;
+  level.hops_back = false;
+  MotionOracle o2(make_body(cells), {}, {}, 7);
+  const Route old = plan_carry(o2, s0, cell, to, task.moves[0].orientation, level);
+  EXPECT_FALSE(old) << "it routes without stepping back: the case no longer shows the hops back";
   std::cout << "[ path     ] sat128 task 42, sol12 to " << to_string(to) << ": first carry to "
             << to_string(first_carry->moved.at(0).at) << ", " << r.steps.size() << " motions, " << r.parks
-            << " parks, " << r.evaluations << " evaluations\n";
+            << " parks, " << r.evaluations << " evaluations; without hops back: " << to_string(old.failure)
+            << " after " << old.evaluations << "\n";
 }
 
 // Group transport: the paper plan of sat28 sorts its rows with group carries; its first

@@ -260,6 +260,10 @@ struct RouteOptions {
   // not a fraction of the budget, so a smaller budget still only cuts a search short.)
   std::size_t short_hop_cells = 3;
   std::size_t transport_evaluations = 1500;
+  // A transport's first hop may take the cell one hop farther from its target when no hop
+  // nearer or level with it works (a panel lying in a plate leaves only towards the plate's
+  // edge; docs/path-planning.md, "Transport").
+  bool hops_back = true;
   // plan_group_carry: a group carry that no single carry makes is flown through group parks
   // (the group set down on the way, translated), with max_transport_parks > 0.
   bool group_transport = true;

@@ -640,7 +640,7 @@ class Transport {
     if (node == 0) {
       std::vector<int> side;
       for (int k : g_.next[0])
-        if (k != 1 && (to_go(k) == d || to_go(k) == d + 1)) side.push_back(k);
+        if (k != 1 && (to_go(k) == d || (opt_.hops_back && to_go(k) == d + 1))) side.push_back(k);
       std::sort(side.begin(), side.end(), [&](int a, int b) {
         if (to_go(a) != to_go(b)) return to_go(a) < to_go(b);
         const Vec3i pa = g_.nodes[static_cast<std::size_t>(a)], pb = g_.nodes[static_cast<std::size_t>(b)];
