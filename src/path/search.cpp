@@ -610,7 +610,7 @@ class Transport {
 
   // nullopt: failed (total.failure says why when the budget or a stop ended it).
   std::optional<Route> run(MotionOracle& o, const DockedState& start, int node) {
-    const int d = g_.to_go[static_cast<std::size_t>(node)];
+    const int d = to_go(node);
     if (stop_) return std::nullopt;
     if (d == 1 && node != 0) return leg(o, start, at_, landings_);
     const int want = std::max(d - 1, 1);
@@ -619,7 +619,7 @@ class Transport {
     const Vec3i here = g_.nodes[static_cast<std::size_t>(node)];
     std::vector<int> cand;
     for (int k : g_.next[static_cast<std::size_t>(node)])
-      if (k != 1 && g_.to_go[static_cast<std::size_t>(k)] == want) cand.push_back(k);
+      if (k != 1 && to_go(k) == want) cand.push_back(k);
     // Even hops first: the least of max(this hop, the rest's mean hop), in squared lengths
     // (integers, exact), then the shorter way in all, then the node order.
     const std::int64_t rest = std::max(want, 1);
@@ -635,7 +635,6 @@ class Transport {
     // From the start, after those: a few short hops that bring the cell no nearer, then a
     // few that take it one hop farther (a cell held only from awkward bases, a corner's or
     // a panel's in a plate, is often carried a little way only, and sometimes only away).
-    const auto to_go = [&](int k) { return g_.to_go[static_cast<std::size_t>(k)]; };
     std::size_t nearer = cand.size();
     if (node == 0) {
       std::vector<int> side;
@@ -656,10 +655,11 @@ class Transport {
     for (std::size_t ci = 0; ci < cand.size(); ++ci) {
       const int k = cand[ci];
       if (stop_) break;
+      // Each kind of hop has its own count and cap: nearer ones park_candidates, level and
+      // back ones kSidewaysHops each.
       const bool sideways = ci >= nearer;
-      std::size_t& side_count = to_go(k) > d ? tried_back : tried_level;
-      if (!sideways && tried >= opt_.park_candidates) continue;
-      if (sideways && side_count >= kSidewaysHops) continue;
+      std::size_t& count = !sideways ? tried : (to_go(k) > d ? tried_back : tried_level);
+      if (count >= (sideways ? kSidewaysHops : opt_.park_candidates)) continue;
       const Vec3i p = g_.nodes[static_cast<std::size_t>(k)];
       // Orientations at the park that leave a valid body and let the reach table do the next hop.
       std::vector<Rotation> here_ok;
@@ -668,7 +668,7 @@ class Transport {
         if (onward(parked, k)) here_ok.push_back(r);
       }
       if (here_ok.empty() || !Search::any_carry_base(body, o.reach(), {cell_}, p, here_ok, grips_in(body, x))) continue;
-      ++(sideways ? side_count : tried);
+      ++count;
       auto l1 = leg(o, start, p, here_ok);
       if (stop_) return std::nullopt;
       if (!l1) continue;
@@ -700,6 +700,8 @@ class Transport {
   std::vector<Rotation> any_;
   bool stop_ = false;
 
+  int to_go(int node) const { return g_.to_go[static_cast<std::size_t>(node)]; }
+
   std::vector<Rotation> ordered(const Rotation& first) const {
     std::vector<Rotation> out{first};
     for (const Rotation& r : any_)
@@ -712,11 +714,11 @@ class Transport {
     const CellIndex x = parked.find(cell_);
     const std::vector<Site> grips = grips_in(parked, x);
     if (grips.empty()) return false;
-    const int d = g_.to_go[static_cast<std::size_t>(k)];
+    const int d = to_go(k);
     const ReachTable& reach = reach_;
     if (d == 1) return Search::any_carry_base(parked, reach, {cell_}, at_, landings_, grips);
     for (int k2 : g_.next[static_cast<std::size_t>(k)])
-      if (g_.to_go[static_cast<std::size_t>(k2)] == d - 1 &&
+      if (to_go(k2) == d - 1 &&
           Search::any_carry_base(parked, reach, {cell_}, g_.nodes[static_cast<std::size_t>(k2)], any_, grips))
         return true;
     return false;
