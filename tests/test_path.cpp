@@ -1034,8 +1034,9 @@ std::optional<PaperTaskBody> paper_task(const std::string& example, std::size_t 
 // long carry meets the dishes, nozzles and panels of the plate and the search uses its 3000
 // evaluations; the second transport, hops of at most 3 cells, gets it there. The property:
 // with short hops the route passes the verifier and each of its carries is at most 3 cells
-// long (the first transport found nothing), and without them the same search fails. About
-// 20 s in Release: it skips under the sanitizers.
+// long (the first transport found nothing), and without them the same search fails (both
+// without RouteOptions::last_park_as_landed and remember_failed_legs, below). About 20 s in Release: it skips under
+// the sanitizers.
 TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "about 20 s in Release; its search is exercised by the transport tests";
@@ -1050,6 +1051,11 @@ TEST(Path, ShortHopsCarryWhereTheFewestHopsFail) {
   ASSERT_EQ(cell, "com01");
   const DockedState s0 = start_in(cells, site("pwr05", Dir::pz), site("cmp05", Dir::pz));
   RouteOptions with = PlanOptions::default_route();
+  // Since the transports park last as the cell lands, the fewest hops route this carry too
+  // (in about 1900 evaluations; 1700 remembering failed legs): the case shows the short hops
+  // with both off.
+  with.last_park_as_landed = false;
+  with.remember_failed_legs = false;
   RouteOptions without = with;
   without.short_hop_cells = 0;
   MotionOracle a(make_body(cells), {}, {}, 7), b(make_body(cells), {}, {}, 7);
@@ -1153,6 +1159,140 @@ TEST(Path, TransportStepsBackWhereNoNearerHopLeaves) {
             << to_string(first_carry->moved.at(0).at) << ", " << r.steps.size() << " motions, " << r.parks
             << " parks, " << r.evaluations << " evaluations; without hops back: " << to_string(old.failure)
             << " after " << old.evaluations << "\n";
+}
+
+// The last park of a transport: sat128's 60th melt carry takes the thruster `thr09` 34 cells
+// across the plate to [12, 32, 0]. The reach table allows landing it from its last park,
+// [11, 30, 0], in any orientation, but only parked turned as it lands (nozzle axis +z) can
+// any base set it down: a carry cannot make the turns the reach table allows. With the arm
+// one cell over from the cheap start, every chain failed at that park in the paper plan. The
+// property: the route passes the verifier within four times the defaults' evaluations, the
+// carry before the last leaves the cell turned as it lands, and with
+// RouteOptions::last_park_as_landed off the same search takes half as many evaluations
+// again or more (about 5100 against 2900 here, with the failed legs remembered; about 8500
+// without), or fails. (Release only: about 10 s.)
+TEST(Path, TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 10 s in Release; the transport tests exercise the same search";
+#endif
+  const auto at60 = paper_task("sat128", 59);
+  ASSERT_TRUE(at60);
+  const std::vector<Cell>& cells = at60->cells;
+  const Configuration& body = at60->body;
+  const Task& task = at60->task;
+  const std::string& cell = at60->cell;
+  ASSERT_EQ(cell, "thr09");
+  const DockedState s0 = start_in(cells, site("cmp16", Dir::pz), site("ctl12", Dir::pz));
+  RouteOptions opt = PlanOptions::default_route();
+  opt.max_evaluations *= 4;
+  opt.park_candidates *= 2;
+  JointPlanOptions quick;  // the paper planner's pick: the first free candidate, four times faster here
+  quick.pick = CandidatePick::first_free;
+  MotionOracle o(make_body(cells), {}, quick, 7);
+  const Vec3i to = task.moves[0].to;
+  const Route r = plan_carry(o, s0, cell, to, task.moves[0].orientation, opt);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, opt.max_evaluations);
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  std::vector<const Step*> carries;
+  for (const Step& st : r.steps)
+    if (st.op == StepOp::carry) carries.push_back(&st);
+  ASSERT_GE(carries.size(), 2u);
+  const MovedCell& parked = carries[carries.size() - 2]->moved.at(0);
+  EXPECT_TRUE(body.catalog().equivalent(body.cell(body.find(cell)).type, parked.orientation, task.moves[0].orientation))
+      << "the last park holds the cell turned " << to_string(parked.orientation);
+  RouteOptions any_turn = opt;
+  any_turn.last_park_as_landed = false;
+  MotionOracle o2(make_body(cells), {}, quick, 7);
+  const Route old = plan_carry(o2, s0, cell, to, task.moves[0].orientation, any_turn);
+  EXPECT_TRUE(!old || 3 * r.evaluations < 2 * old.evaluations)
+      << "it routes as cheaply with the last park in any turn: the case no longer shows the rule";
+  std::cout << "[ path     ] sat128 task 60, thr09 to " << to_string(to) << ": last park " << to_string(parked.at)
+            << ", " << r.steps.size() << " motions, " << r.parks << " parks, " << r.evaluations
+            << " evaluations; the last park in any turn: " << to_string(old.failure) << " after " << old.evaluations
+            << "\n";
+}
+
+// Level hops on the way: sat128's 61st melt carry takes the panel `sol09` from the plate at
+// [7, 4, 0] to [9, 25, 0]. Along short hops, every chain whose every hop brings it nearer
+// fails (from [8, 14, 0] the hops nearer lead only to parks from which no hop gets through);
+// the way that works first steps sideways under the plate, to a park no nearer the target.
+// The property: with RouteOptions::level_hops_everywhere, the short hops run again with
+// such level hops at every park once the nearer chains are spent, and the route passes the
+// verifier within the paper planner's budget (sixteen times the defaults' evaluations; it
+// takes about 12,800); without it, the same search ends with no chain found, after about
+// 8400 evaluations (not for want of budget). (Release only: about 25 s.)
+TEST(Path, ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 25 s in Release; the transport tests exercise the same search";
+#endif
+  const auto at61 = paper_task("sat128", 60);
+  ASSERT_TRUE(at61);
+  const std::vector<Cell>& cells = at61->cells;
+  const Task& task = at61->task;
+  const std::string& cell = at61->cell;
+  ASSERT_EQ(cell, "sol09");
+  const DockedState s0 = start_in(cells, site("nav05", Dir::pz), site("cmp14", Dir::pz));
+  RouteOptions opt = PlanOptions::default_route();
+  opt.max_evaluations *= 16;  // the paper planner's budget for its tasks
+  opt.park_candidates *= 2;
+  JointPlanOptions quick;  // the paper planner's pick: the first free candidate, four times faster here
+  quick.pick = CandidatePick::first_free;
+  const Vec3i to = task.moves[0].to;
+  RouteOptions nearer_only = opt;
+  nearer_only.level_hops_everywhere = false;
+  MotionOracle o1(make_body(cells), {}, quick, 7);
+  const Route old = plan_carry(o1, s0, cell, to, task.moves[0].orientation, nearer_only);
+  ASSERT_FALSE(old) << "it routes with nearer hops only: the case no longer shows the level hops";
+  EXPECT_EQ(old.failure, PathFailure::unreachable) << old.reason;
+  EXPECT_LT(old.evaluations, opt.max_evaluations);
+  MotionOracle o(make_body(cells), {}, quick, 7);
+  const Route r = plan_carry(o, s0, cell, to, task.moves[0].orientation, opt);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, opt.max_evaluations);
+  EXPECT_GT(r.evaluations, old.evaluations) << "the level pass runs after the nearer chains are spent";
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  std::cout << "[ path     ] sat128 task 61, sol09 to " << to_string(to) << ": " << r.steps.size() << " motions, "
+            << r.parks << " parks, " << r.evaluations << " evaluations; nearer hops only: " << to_string(old.failure)
+            << " after " << old.evaluations << "\n";
+}
+
+// Failed legs: a transport's backtracking reaches the same park from the same arm state on
+// many chains, and a leg that failed from there fails again (sat128's melt carries repeated
+// most of their failed legs). sat128's 12th melt carry, `sol03` from the plate's corner to
+// [11, 18, 0], along 9 parks. The property: with RouteOptions::remember_failed_legs (the
+// default) and without, both routes pass the verifier, and remembering takes a fifth fewer
+// evaluations or more (about 7600 against 10,200 here). Not the same route by law: a
+// skipped leg leaves the next leg's oracle cache colder, and cache hits are not counted
+// against a hop's cap. (Release only: about 20 s.)
+TEST(Path, TransportDoesNotFlyAFailedLegAgain) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 20 s in Release; the transport tests exercise the same search";
+#endif
+  const auto at12 = paper_task("sat128", 11);
+  ASSERT_TRUE(at12);
+  const std::vector<Cell>& cells = at12->cells;
+  const Task& task = at12->task;
+  ASSERT_EQ(at12->cell, "sol03");
+  const DockedState s0 = start_in(cells, site("nav01", Dir::pz), site("cmp02", Dir::pz));
+  RouteOptions opt = PlanOptions::default_route();
+  opt.max_evaluations *= 16;
+  opt.park_candidates *= 2;
+  JointPlanOptions quick;
+  quick.pick = CandidatePick::first_free;
+  RouteOptions forgetful = opt;
+  forgetful.remember_failed_legs = false;
+  MotionOracle o1(make_body(cells), {}, quick, 7), o2(make_body(cells), {}, quick, 7);
+  const Route r = plan_carry(o1, s0, at12->cell, task.moves[0].to, task.moves[0].orientation, opt);
+  const Route old = plan_carry(o2, s0, at12->cell, task.moves[0].to, task.moves[0].orientation, forgetful);
+  ASSERT_TRUE(r) << r.reason;
+  ASSERT_TRUE(old) << old.reason;
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  EXPECT_TRUE(verified(cells, s0, old.steps));
+  EXPECT_LE(5 * r.evaluations, 4 * old.evaluations);
+  std::cout << "[ path     ] sat128 task 12, sol03: " << r.steps.size() << " motions, " << r.evaluations
+            << " evaluations; without remembering failed legs " << old.steps.size() << " motions, "
+            << old.evaluations << "\n";
 }
 
 // Group transport: the paper plan of sat28 sorts its rows with group carries; its first

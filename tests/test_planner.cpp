@@ -654,13 +654,17 @@ TEST(PlannerExamples, Sat28PaperPlansAndVerifies) {
 }
 
 // The paper's order is fixed, so its carries get sixteen times the route options' motion
-// evaluations (route_task): sat128's 33rd melt carry (`thr07`, a thruster carried across the
-// 8 x 16 plate to the tip of the intermediate) needs 24,115, more than eight times the
-// default 3000, and with 24,000 the paper plan stopped there. Its 42nd (`sol12`, a panel
-// lying in the plate) can only leave by a first hop away from its target (the transport's
-// hops back, Path.TransportStepsBackWhereNoNearerHopLeaves); without them it stopped there.
-// The run stops once task 42 is reported: all 42 must have routed. (About 100 s in Release.)
-TEST(PlannerExamples, Sat128PaperRoutesItsFirst42MeltCarries) {
+// evaluations (route_task). sat128's melt carries take its cells one by one across the
+// 8 x 16 plate to the intermediate; each of these stopped the paper plan once:
+// - task 42, `sol12`, a panel lying in the plate, leaves only by a first hop away from its
+//   target (the transport's hops back, Path.TransportStepsBackWhereNoNearerHopLeaves);
+// - task 60, `thr09`, lands only from a last park where it is turned as it lands
+//   (Path.TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark);
+// - task 61, `sol09`, needs a level hop at a park on the way
+//   (Path.ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks).
+// Some of the 61 need more than four times the default 3000 evaluations. The run stops once
+// task 61 is reported: all 61 must have routed. (About 170 s in Release.)
+TEST(PlannerExamples, Sat128PaperRoutesItsFirst61MeltCarries) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "the 128-cell carries run in the Release suite only";
 #endif
@@ -669,17 +673,19 @@ TEST(PlannerExamples, Sat128PaperRoutesItsFirst42MeltCarries) {
   PlanOptions o = paper_options();
   std::vector<TaskProgress> heard;
   o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
-  o.stop = [&] { return heard.size() >= 42; };
+  o.stop = [&] { return heard.size() >= 61; };
   const PlanResult r = plan(*p, o);
   EXPECT_EQ(r.status, PlanStatus::stopped) << r.message;
-  ASSERT_EQ(heard.size(), 42u);
+  ASSERT_EQ(heard.size(), 61u);
   std::size_t most = 0;
   for (const TaskProgress& t : heard) {
     EXPECT_TRUE(t.ok) << t.task << ": " << t.reason;
     most = std::max(most, t.evaluations);
   }
-  EXPECT_GT(most, 8 * PlanOptions::default_route().max_evaluations);
-  EXPECT_NE(heard.back().task.find("'sol12'"), std::string::npos) << heard.back().task;
+  EXPECT_GT(most, 4 * PlanOptions::default_route().max_evaluations);
+  EXPECT_NE(heard[41].task.find("'sol12'"), std::string::npos) << heard[41].task;
+  EXPECT_NE(heard[59].task.find("'thr09'"), std::string::npos) << heard[59].task;
+  EXPECT_NE(heard.back().task.find("'sol09'"), std::string::npos) << heard.back().task;
   std::cout << "[ sat128   ] paper: " << heard.size() << " tasks routed, at most " << most
             << " evaluations a task; " << heard.back().task << ": " << heard.back().steps << " motions, "
             << heard.back().parks << " parks, " << heard.back().evaluations << " evaluations\n";

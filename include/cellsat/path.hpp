@@ -264,6 +264,16 @@ struct RouteOptions {
   // nearer or level with it works (a panel lying in a plate leaves only towards the plate's
   // edge; docs/path-planning.md, "Transport").
   bool hops_back = true;
+  // A transport first tries to set the cell down at its last park turned as it will land,
+  // so that the last carry only moves it (the reach table cannot tell which turns a carry
+  // makes; docs/path-planning.md, "Transport").
+  bool last_park_as_landed = true;
+  // When no chain of short hops, each nearer the target, works within the budget, the short
+  // hops run again with hops level with the park allowed at every park, not only the start.
+  bool level_hops_everywhere = true;
+  // A transport's leg that failed is not flown again from the same state (the cell's pose,
+  // the arm's sites and joints, the same landings) on another chain: it would fail again.
+  bool remember_failed_legs = true;
   // plan_group_carry: a group carry that no single carry makes is flown through group parks
   // (the group set down on the way, translated), with max_transport_parks > 0.
   bool group_transport = true;

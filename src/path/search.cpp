@@ -10,6 +10,7 @@
 #include <queue>
 #include <tuple>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "cellsat/path.hpp"
@@ -596,6 +597,7 @@ std::vector<Site> grips_in(const Configuration& body, CellIndex x) {
 // park_candidates of them), in an orientation from which the reach table allows the next
 // hop; then on from there in the parked body. A hop that fails (its capped search included)
 // gives way to the next candidate: backtracking.
+using FailedLegs = std::unordered_set<std::string>;
 class Transport {
  public:
   static constexpr std::size_t kSidewaysHops = 3;
@@ -607,6 +609,13 @@ class Transport {
   std::size_t evaluations = 0;
   std::size_t hops_tried = 0;
   Route total;  // counts over every leg tried
+  // Level hops at every park, not only at the start (a second pass, when no chain of nearer
+  // hops worked): a park on the way may be left only sideways, round a hop that fails.
+  bool level_everywhere = false;
+  // The legs that failed: kept by this transport, or shared with the other transports of
+  // the same carry (the same body, so the same leg fails the same way in each).
+  FailedLegs& failed_legs() { return *failed_legs_; }
+  void share_failed_legs(FailedLegs& f) { failed_legs_ = &f; }
 
   // nullopt: failed (total.failure says why when the budget or a stop ended it).
   std::optional<Route> run(MotionOracle& o, const DockedState& start, int node) {
@@ -636,10 +645,19 @@ class Transport {
     // few that take it one hop farther (a cell held only from awkward bases, a corner's or
     // a panel's in a plate, is often carried a little way only, and sometimes only away).
     std::size_t nearer = cand.size();
-    if (node == 0) {
+    if (on_path_.empty()) on_path_.assign(g_.nodes.size(), 0);
+    struct OnPath {  // the parks of the chain so far: a level hop goes to none of them
+      std::vector<char>& v;
+      std::size_t k;
+      ~OnPath() { v[k] = 0; }
+    } on_path{on_path_, static_cast<std::size_t>(node)};
+    on_path_[static_cast<std::size_t>(node)] = 1;
+    if (node == 0 || level_everywhere) {
       std::vector<int> side;
-      for (int k : g_.next[0])
-        if (k != 1 && (to_go(k) == d || (opt_.hops_back && to_go(k) == d + 1))) side.push_back(k);
+      for (int k : g_.next[static_cast<std::size_t>(node)])
+        if (k != 1 && !on_path_[static_cast<std::size_t>(k)] &&
+            (to_go(k) == d || (node == 0 && opt_.hops_back && to_go(k) == d + 1)))
+          side.push_back(k);
       std::sort(side.begin(), side.end(), [&](int a, int b) {
         if (to_go(a) != to_go(b)) return to_go(a) < to_go(b);
         const Vec3i pa = g_.nodes[static_cast<std::size_t>(a)], pb = g_.nodes[static_cast<std::size_t>(b)];
@@ -669,22 +687,24 @@ class Transport {
       }
       if (here_ok.empty() || !Search::any_carry_base(body, o.reach(), {cell_}, p, here_ok, grips_in(body, x))) continue;
       ++count;
-      auto l1 = leg(o, start, p, here_ok);
-      if (stop_) return std::nullopt;
-      if (!l1) continue;
-      const MovedCell& m = l1->steps.back().moved.front();
-      MotionOracle next(with_cell_at(body, x, m.at, m.orientation), o.arm(), o.joint_options(), o.seed(),
-                        o.shared_reach());
-      auto onward_route = run(next, l1->end, k);
-      if (onward_route) {
-        Route r;
-        r.steps = l1->steps;
-        r.steps.insert(r.steps.end(), onward_route->steps.begin(), onward_route->steps.end());
-        r.end = onward_route->end;
-        r.parks = 1 + onward_route->parks;
-        return r;
+      for (const std::vector<Rotation>& rots : park_turns(k, here_ok)) {
+        auto l1 = leg(o, start, p, rots);
+        if (stop_) return std::nullopt;
+        if (!l1) continue;
+        const MovedCell& m = l1->steps.back().moved.front();
+        MotionOracle next(with_cell_at(body, x, m.at, m.orientation), o.arm(), o.joint_options(), o.seed(),
+                          o.shared_reach());
+        auto onward_route = run(next, l1->end, k);
+        if (onward_route) {
+          Route r;
+          r.steps = l1->steps;
+          r.steps.insert(r.steps.end(), onward_route->steps.begin(), onward_route->steps.end());
+          r.end = onward_route->end;
+          r.parks = 1 + onward_route->parks;
+          return r;
+        }
+        if (stop_) return std::nullopt;
       }
-      if (stop_) return std::nullopt;
     }
     return std::nullopt;
   }
@@ -699,6 +719,9 @@ class Transport {
   const ReachTable& reach_;
   std::vector<Rotation> any_;
   bool stop_ = false;
+  std::vector<char> on_path_;
+  FailedLegs own_failures_;
+  FailedLegs* failed_legs_ = &own_failures_;
 
   int to_go(int node) const { return g_.to_go[static_cast<std::size_t>(node)]; }
 
@@ -707,6 +730,19 @@ class Transport {
     for (const Rotation& r : any_)
       if (r != first) out.push_back(r);
     return out;
+  }
+  // The orientations to park in at node k, in the order of the legs that try them: at the
+  // last park, first those the cell lands in (the last carry then only moves it; the reach
+  // table cannot tell which turns a carry can make, and sat128's thruster `thr09`, parked
+  // beside its target turned another way, could not be set down from any side), then the
+  // rest; elsewhere all of them in one leg.
+  std::vector<std::vector<Rotation>> park_turns(int k, const std::vector<Rotation>& ok) const {
+    if (to_go(k) != 1 || !opt_.last_park_as_landed) return {ok};
+    std::vector<Rotation> landed, other;
+    for (const Rotation& r : ok)
+      (std::find(landings_.begin(), landings_.end(), r) != landings_.end() ? landed : other).push_back(r);
+    if (landed.empty() || other.empty()) return {ok};
+    return {landed, other};
   }
   // Whether the reach table lets some free site of `parked` carry the cell from park node k
   // on to a node one hop nearer (the target with its landings, or a park in any orientation).
@@ -733,6 +769,16 @@ class Transport {
     }
     RouteOptions sub = opt_;
     sub.max_evaluations = std::min(opt_.hop_evaluations, opt_.max_evaluations - evaluations);
+    // The same leg (the cell where it is, the arm where it is, the same landings) failed
+    // before, on another chain through the same park: it would fail the same way again.
+    const Cell& held = o.body().cell(o.body().find(cell_));
+    std::string key = o.state_key(start) + '|' + to_string(held.at) + std::to_string(held.orientation.index()) + '>' +
+                      to_string(to);
+    for (const Rotation& r : rots) key += ',' + std::to_string(r.index());
+    if (opt_.remember_failed_legs && failed_legs_->count(key)) {
+      last_reason = "hop of '" + cell_ + "' to " + to_string(to) + ": failed before from the same state";
+      return std::nullopt;
+    }
     ++hops_tried;
     const Route r = carry_search(o, start, cell_, to, rots, sub);
     add_counts(total, r);
@@ -745,6 +791,8 @@ class Transport {
     }
     if (!r) {
       last_reason = "hop of '" + cell_ + "' to " + to_string(to) + ": " + r.reason;
+      // Only a failure the same leg would meet again: not one cut short by the budget's end.
+      if (r.failure != PathFailure::budget || sub.max_evaluations == opt_.hop_evaluations) failed_legs_->insert(key);
       return std::nullopt;
     }
     return r;
@@ -820,7 +868,7 @@ struct ShortHops {
 };
 ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x, const std::string& cell, Vec3i at,
                      const std::vector<Rotation>& landings, const RouteOptions& options, std::size_t used,
-                     const TransportGraph* same) {
+                     const TransportGraph* same, FailedLegs* failed = nullptr) {
   ShortHops out;
   if (options.short_hop_cells == 0 || used >= options.max_evaluations) return out;
   const TransportGraph g = transport_graph(oracle.body(), oracle.reach(), x, at, oracle.reach_radius(),
@@ -858,7 +906,22 @@ ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x
     rest.max_evaluations -= std::min(rest.max_evaluations, r.evaluations);
   }
   Transport t(g, cell, at, landings, rest, oracle.reach());
+  if (failed) t.share_failed_legs(*failed);
   out.route = t.run(oracle, approach.end, 0);
+  if (!out.route && t.total.failure == PathFailure::none && options.level_hops_everywhere &&
+      t.evaluations < rest.max_evaluations) {
+    // No chain of nearer hops worked, within the budget: again, with level hops at every park.
+    RouteOptions wider = rest;
+    wider.max_evaluations = rest.max_evaluations - t.evaluations;
+    Transport t2(g, cell, at, landings, wider, oracle.reach());
+    t2.level_everywhere = true;
+    t2.share_failed_legs(t.failed_legs());
+    out.route = t2.run(oracle, approach.end, 0);
+    add_counts(out.counts, t.total);
+    t.total = t2.total;
+    t.hops_tried += t2.hops_tried;
+    t.last_reason = t2.last_reason;
+  }
   if (out.route && !approach.steps.empty())
     out.route->steps.insert(out.route->steps.begin(), approach.steps.begin(), approach.steps.end());
   add_counts(out.counts, t.total);
@@ -943,7 +1006,7 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
     const bool cut_by_budget = t.total.failure == PathFailure::budget &&
                                first_transport.max_evaluations >= options.max_evaluations;
     if (!r && t.total.failure != PathFailure::stopped && !cut_by_budget) {
-      ShortHops s = short_hops(oracle, start, x, cell, at, landings, options, t.evaluations, &g);
+      ShortHops s = short_hops(oracle, start, x, cell, at, landings, options, t.evaluations, &g, &t.failed_legs());
       add_counts(total, s.counts);
       if (s.tried) {
         r = std::move(s.route);
