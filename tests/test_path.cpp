@@ -1169,7 +1169,7 @@ TEST(Path, TransportStepsBackWhereNoNearerHopLeaves) {
 // property: the route passes the verifier within four times the defaults' evaluations, the
 // carry before the last leaves the cell turned as it lands, and with
 // RouteOptions::last_park_as_landed off the same search takes half as many evaluations
-// again or more (about 5100 against 2900 here, with the failed legs remembered; about 8500
+// again or more (about 5200 against 3000 here, with the failed legs remembered; about 8500
 // without), or fails. (Release only: about 10 s.)
 TEST(Path, TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark) {
 #ifdef CELLSAT_SANITIZED
@@ -1220,8 +1220,8 @@ TEST(Path, TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark) {
 // The property: with RouteOptions::level_hops_everywhere, the short hops run again with
 // such level hops at every park once the nearer chains are spent, and the route passes the
 // verifier within the paper planner's budget (sixteen times the defaults' evaluations; it
-// takes about 12,800); without it, the same search ends with no chain found, after about
-// 8400 evaluations (not for want of budget). (Release only: about 25 s.)
+// takes about 7300); without it, the same search ends with no chain found, after about
+// 6300 evaluations (not for want of budget). (Release only: about 25 s.)
 TEST(Path, ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "about 25 s in Release; the transport tests exercise the same search";
@@ -1262,7 +1262,7 @@ TEST(Path, ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks) {
 // most of their failed legs). sat128's 12th melt carry, `sol03` from the plate's corner to
 // [11, 18, 0], along 9 parks. The property: with RouteOptions::remember_failed_legs (the
 // default) and without, both routes pass the verifier, and remembering takes a fifth fewer
-// evaluations or more (about 7600 against 10,200 here). Not the same route by law: a
+// evaluations or more (about 7300 against 10,000 here). Not the same route by law: a
 // skipped leg leaves the next leg's oracle cache colder, and cache hits are not counted
 // against a hop's cap. (Release only: about 20 s.)
 TEST(Path, TransportDoesNotFlyAFailedLegAgain) {
@@ -1293,6 +1293,54 @@ TEST(Path, TransportDoesNotFlyAFailedLegAgain) {
   std::cout << "[ path     ] sat128 task 12, sol03: " << r.steps.size() << " motions, " << r.evaluations
             << " evaluations; without remembering failed legs " << old.steps.size() << " motions, "
             << old.evaluations << "\n";
+}
+
+// The last hops, checked with real landings: sat128's 95th melt carry takes the panel
+// `sol20` from [5, 10, 0] to [13, 30, 0]. The reach table links 15 parks to the target, but
+// from those on the near side (`−x`, `−y`: [10, 30, 0], [11, 29, 0], ... [13, 28, ±1]) no
+// carry sets the panel down; every chain of short hops came that way, and every last hop
+// failed. With RouteOptions::check_last_hops, a few real landings from each such park (at
+// most 24 carries evaluated) drop the hops of 10 of them, and the chains come round to the
+// far side. The property: with the check the route passes the verifier within four times the
+// defaults' evaluations (about 2900 here), and the landing from its last park comes from a
+// park the check kept (not on the near side of the target: x > 13 or y > 30); without it,
+// the same search spends the whole budget. (Release only: about 15 s.)
+TEST(Path, ShortHopsLastHopsAreCheckedWithRealLandings) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 15 s in Release; the transport tests exercise the same search";
+#endif
+  const auto at95 = paper_task("sat128", 94);
+  ASSERT_TRUE(at95);
+  const std::vector<Cell>& cells = at95->cells;
+  const Task& task = at95->task;
+  ASSERT_EQ(at95->cell, "sol20");
+  const DockedState s0 = start_in(cells, site("pwr16", Dir::pz), site("nav11", Dir::pz));
+  RouteOptions opt = PlanOptions::default_route();
+  opt.max_evaluations *= 4;
+  opt.park_candidates *= 2;
+  JointPlanOptions quick;
+  quick.pick = CandidatePick::first_free;
+  const Vec3i to = task.moves[0].to;
+  MotionOracle o(make_body(cells), {}, quick, 7);
+  const Route r = plan_carry(o, s0, at95->cell, to, task.moves[0].orientation, opt);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, opt.max_evaluations);
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  std::vector<const Step*> carries;
+  for (const Step& st : r.steps)
+    if (st.op == StepOp::carry) carries.push_back(&st);
+  ASSERT_GE(carries.size(), 2u);
+  const Vec3i last_park = carries[carries.size() - 2]->moved.at(0).at;
+  EXPECT_TRUE(last_park.x > to.x || last_park.y > to.y) << "last park " << to_string(last_park);
+  RouteOptions unchecked = opt;
+  unchecked.check_last_hops = false;
+  MotionOracle o2(make_body(cells), {}, quick, 7);
+  const Route old = plan_carry(o2, s0, at95->cell, to, task.moves[0].orientation, unchecked);
+  EXPECT_FALSE(old) << "it routes without the check: the case no longer shows it";
+  EXPECT_EQ(old.failure, PathFailure::budget) << old.reason;
+  std::cout << "[ path     ] sat128 task 95, sol20 to " << to_string(to) << ": last park " << to_string(last_park)
+            << ", " << r.steps.size() << " motions, " << r.parks << " parks, " << r.evaluations
+            << " evaluations; unchecked: " << to_string(old.failure) << " after " << old.evaluations << "\n";
 }
 
 // Group transport: the paper plan of sat28 sorts its rows with group carries; its first

@@ -274,6 +274,9 @@ struct RouteOptions {
   // A transport's leg that failed is not flown again from the same state (the cell's pose,
   // the arm's sites and joints, the same landings) on another chain: it would fail again.
   bool remember_failed_legs = true;
+  // The short hops' last hops into the target are checked with a few real landings first;
+  // parks from which none lands lose that hop (the reach table cannot tell).
+  bool check_last_hops = true;
   // plan_group_carry: a group carry that no single carry makes is flown through group parks
   // (the group set down on the way, translated), with max_transport_parks > 0.
   bool group_transport = true;

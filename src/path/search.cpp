@@ -477,6 +477,25 @@ struct TransportGraph {
   std::vector<int> to_go;
 };
 
+// to_go by breadth-first search from the target on the reversed hops.
+void count_hops_to_go(TransportGraph& g) {
+  const std::size_t n = g.nodes.size();
+  g.to_go.assign(n, -1);
+  std::vector<std::vector<int>> prev(n);
+  for (std::size_t k = 0; k < n; ++k)
+    for (int k2 : g.next[k]) prev[static_cast<std::size_t>(k2)].push_back(static_cast<int>(k));
+  std::vector<int> frontier{1};
+  g.to_go[1] = 0;
+  for (std::size_t h = 0; h < frontier.size(); ++h) {
+    const int k = frontier[h];
+    for (int k0 : prev[static_cast<std::size_t>(k)])
+      if (g.to_go[static_cast<std::size_t>(k0)] < 0) {
+        g.to_go[static_cast<std::size_t>(k0)] = g.to_go[static_cast<std::size_t>(k)] + 1;
+        frontier.push_back(k0);
+      }
+  }
+}
+
 TransportGraph transport_graph(const Configuration& body, const ReachTable& reach, CellIndex x, Vec3i at,
                                double radius, std::size_t hop_cells = 0) {
   TransportGraph g;
@@ -555,20 +574,7 @@ TransportGraph transport_graph(const Configuration& body, const ReachTable& reac
     }
     std::sort(g.next[k].begin(), g.next[k].end());
   }
-  g.to_go.assign(n, -1);
-  std::vector<std::vector<int>> prev(n);
-  for (std::size_t k = 0; k < n; ++k)
-    for (int k2 : g.next[k]) prev[static_cast<std::size_t>(k2)].push_back(static_cast<int>(k));
-  std::vector<int> frontier{1};
-  g.to_go[1] = 0;
-  for (std::size_t h = 0; h < frontier.size(); ++h) {
-    const int k = frontier[h];
-    for (int k0 : prev[static_cast<std::size_t>(k)])
-      if (g.to_go[static_cast<std::size_t>(k0)] < 0) {
-        g.to_go[static_cast<std::size_t>(k0)] = g.to_go[static_cast<std::size_t>(k)] + 1;
-        frontier.push_back(k0);
-      }
-  }
+  count_hops_to_go(g);
   return g;
 }
 
@@ -590,6 +596,74 @@ std::vector<Site> grips_in(const Configuration& body, CellIndex x) {
   for (Dir d : kDirs)
     if (body.has_interface(x, d) && !body.occupied(step(body.cell(x).at, d))) out.push_back(Site{body.cell(x).id, d});
   return out;
+}
+
+// The last hops checked with real landings. The reach table answers for each end pose on
+// its own, so it links parks to the target from which no carry can set the cell down (sat128's
+// task 95: every chain came to the target from the side it cannot land from). For each park
+// with a hop to the target: the cell parked there turned as it lands (in any orientation
+// when it cannot be), the arm docked on a base and grip the reach table allows, at most
+// kLandingProbes carries evaluated; a park from which none lands loses its hop, and the
+// distances to go are counted again. Nothing is dropped when every last hop, or the start's
+// way to the target, would go. Returns the evaluations spent.
+constexpr std::size_t kLandingProbes = 24;
+std::size_t check_last_hops(TransportGraph& g, MotionOracle& oracle, CellIndex x, Vec3i at,
+                            const std::vector<Rotation>& landings, std::size_t max_parks) {
+  const Configuration& body = oracle.body();
+  const std::string id = body.cell(x).id;
+  std::size_t spent = 0, last = 0;
+  std::vector<std::size_t> dead;
+  for (std::size_t k = 2; k < g.nodes.size(); ++k) {
+    if (std::find(g.next[k].begin(), g.next[k].end(), 1) == g.next[k].end()) continue;
+    ++last;
+    const Vec3i p = g.nodes[k];
+    std::vector<Rotation> turned = valid_landings(body, x, p, landings);
+    if (turned.empty())
+      turned = valid_landings(body, x, p, std::vector<Rotation>(Rotation::all().begin(), Rotation::all().end()));
+    if (turned.empty()) continue;
+    bool lands = false;
+    std::size_t probes = 0;
+    for (const Rotation& pr : turned) {
+      if (lands || probes >= kLandingProbes) break;
+      MotionOracle o(with_cell_at(body, x, p, pr), oracle.arm(), oracle.joint_options(), oracle.seed(),
+                     oracle.shared_reach());
+      const Configuration& parked = o.body();
+      const std::vector<Site> grips = grips_in(parked, x);
+      for (CellIndex i = 0; i < parked.size() && !lands && probes < kLandingProbes; ++i) {
+        if (i == x) continue;
+        for (Dir d : kDirs) {
+          const Site base{parked.cell(i).id, d};
+          if (lands || probes >= kLandingProbes) break;
+          if (!o.free_site(base)) continue;
+          for (const Site& grip : grips) {
+            if (lands || probes >= kLandingProbes) break;
+            if (!Search::carry_base_in(parked, o.reach(), {id}, at, landings, grip, base)) continue;
+            const auto q = o.docked_posture(base, grip);
+            if (!q) continue;
+            for (const Rotation& r : landings) {
+              if (probes >= kLandingProbes) break;
+              const std::size_t before = o.stats().evaluations;
+              if (o.carry(base, grip, at, r, *q)) lands = true;
+              if (o.stats().evaluations > before) ++probes;
+              if (lands) break;
+            }
+          }
+        }
+      }
+      spent += o.stats().evaluations;
+    }
+    if (!lands) dead.push_back(k);
+  }
+  if (dead.empty() || dead.size() == last) return spent;
+  TransportGraph pruned = g;
+  for (std::size_t k : dead) {
+    auto& nx = pruned.next[k];
+    nx.erase(std::remove(nx.begin(), nx.end(), 1), nx.end());
+  }
+  count_hops_to_go(pruned);
+  if (pruned.to_go[0] >= 0 && static_cast<std::size_t>(std::max(pruned.to_go[0] - 1, 1)) <= max_parks)
+    g = std::move(pruned);
+  return spent;
 }
 
 // Carries the cell hop by hop along the transport graph: from node `node` (where the cell is
@@ -871,15 +945,21 @@ ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x
                      const TransportGraph* same, FailedLegs* failed = nullptr) {
   ShortHops out;
   if (options.short_hop_cells == 0 || used >= options.max_evaluations) return out;
-  const TransportGraph g = transport_graph(oracle.body(), oracle.reach(), x, at, oracle.reach_radius(),
-                                           options.short_hop_cells);
-  const int hops = g.to_go[0];
-  if ((same && g.next == same->next) || hops < 0 ||
-      static_cast<std::size_t>(std::max(hops - 1, 1)) > options.max_transport_parks)
+  TransportGraph g = transport_graph(oracle.body(), oracle.reach(), x, at, oracle.reach_radius(),
+                                     options.short_hop_cells);
+  if ((same && g.next == same->next) || g.to_go[0] < 0 ||
+      static_cast<std::size_t>(std::max(g.to_go[0] - 1, 1)) > options.max_transport_parks)
     return out;
   RouteOptions rest = options;
   rest.max_evaluations = options.max_evaluations - used;
   out.tried = true;
+  if (options.check_last_hops && g.to_go[0] >= 2) {
+    Route probes;
+    probes.evaluations = check_last_hops(g, oracle, x, at, landings, options.max_transport_parks);
+    add_counts(out.counts, probes);
+    rest.max_evaluations -= std::min(rest.max_evaluations, probes.evaluations);
+  }
+  const int hops = g.to_go[0];
   // The arm first crawls next to the cell, when neither end is: each hop's search is capped
   // (hop_evaluations), and a first hop that must also cross the body to the cell runs out.
   const Configuration& body = oracle.body();
