@@ -1343,6 +1343,44 @@ TEST(Path, ShortHopsLastHopsAreCheckedWithRealLandings) {
             << " evaluations; unchecked: " << to_string(old.failure) << " after " << old.evaluations << "\n";
 }
 
+// Approach in stages: sat128's paper grow carries 'com08' from the far end of the plate's
+// top row, [-17, 36, 0], among thrusters, to [-24, 15, -3] under the growing shape, with the
+// arm where the last carry left it, on the shape (cmp16 −y, thr15 −y). Before the short hops
+// the arm crawls next to the cell; as one crawl that search spent the 24,000 evaluations it
+// may use (29,536 needed) on the last crawl into the crowd round the cell, and every capped
+// hop after it then had to cross the body as well: the task failed. In two stages (within 3
+// cells, then 2) the crawl costs a few thousand. The property: with the planner's budget
+// for a paper task, the route passes the verifier, and without the stages the same search
+// fails. (Release only: about 15 s.)
+TEST(Path, ShortHopsApproachTheCellInStages) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 15 s in Release; the transport tests exercise the same search";
+#endif
+  const auto at220 = paper_task("sat128", 219);
+  ASSERT_TRUE(at220);
+  const std::vector<Cell>& cells = at220->cells;
+  const Task& task = at220->task;
+  ASSERT_EQ(at220->cell, "com08");
+  const DockedState s0 = start_in(cells, site("cmp16", Dir::ny), site("thr15", Dir::ny));
+  RouteOptions opt = PlanOptions::default_route();
+  opt.max_evaluations *= 16;
+  opt.park_candidates *= 2;
+  JointPlanOptions quick;
+  quick.pick = CandidatePick::first_free;
+  RouteOptions at_once = opt;
+  at_once.approach_in_stages = false;
+  MotionOracle o1(make_body(cells), {}, quick, 7), o2(make_body(cells), {}, quick, 7);
+  const Route r = plan_carry(o1, s0, at220->cell, task.moves[0].to, task.moves[0].orientation, opt);
+  const Route old = plan_carry(o2, s0, at220->cell, task.moves[0].to, task.moves[0].orientation, at_once);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, opt.max_evaluations);
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  EXPECT_FALSE(old) << "routes with one approach crawl too: the case no longer shows the stages";
+  std::cout << "[ path     ] sat128 task 220, com08 to " << to_string(task.moves[0].to) << ": " << r.steps.size()
+            << " motions, " << r.parks << " parks, " << r.evaluations << " evaluations; one approach crawl: "
+            << to_string(old.failure) << " after " << old.evaluations << "\n";
+}
+
 // Group transport: the paper plan of sat28 sorts its rows with group carries; its first
 // (task 31) moves a row of 5 cells, held by 'sol02', by (−5, −5, 0), farther than one carry
 // reaches, so the reach table refuses it with 0 evaluations. With group parks it is set
@@ -1400,6 +1438,51 @@ TEST(Path, GroupTransportCarriesARowFartherThanOneCarryReaches) {
       EXPECT_TRUE(same_steps(first, r.steps));
     }
   }
+}
+
+// Group parks by hops to go: sat128's paper sort moves its top row (15 cells, held by
+// 'cmp01') from [10, 15, 0] to the column's foot at [1, 15, 0]. Every other row and the
+// parked hand are in the way in the plate's plane, and above or below the plate the row
+// would cover functional faces, so the only chains of valid parks go round the column's
+// free side: at least 14 hops of 3 cells. The first group transport (parks nearest the
+// target first, by distance) wandered among the rows and spent 48,000 evaluations (1067
+// hops) there. The property: counting the hops to go over the valid parks first, the row
+// routes within the default budget of one task; the route passes the verifier, every group
+// carry is a rigid translation, the row ends where the task puts it, and no chain has fewer
+// parks than the graph's fewest hops allow.
+TEST(Path, GroupTransportGoesRoundTheColumnByHopsToGo) {
+  const auto at142 = paper_task("sat128", 141);
+  ASSERT_TRUE(at142);
+  const std::vector<Cell>& cells = at142->cells;
+  const Task& task = at142->task;
+  ASSERT_EQ(task.moves.size(), 15u);
+  std::vector<std::string> group;
+  for (const TaskMove& m : task.moves) group.push_back(at142->body.cell(m.cell).id);
+  ASSERT_EQ(group[0], "cmp01");
+  ASSERT_EQ(task.moves[0].from, (Vec3i{10, 15, 0}));
+  ASSERT_EQ(task.moves[0].to, (Vec3i{1, 15, 0}));
+  const DockedState s0 = start_in(cells, site("ctl01", Dir::pz), site("nav01", Dir::pz));
+  const RouteOptions opt = PlanOptions::default_route();
+  JointPlanOptions quick;
+  quick.pick = CandidatePick::first_free;
+  MotionOracle o(make_body(cells), {}, quick, 7);
+  const Route r = plan_group_carry(o, s0, group, task.moves[0].to, task.moves[0].orientation, opt);
+  ASSERT_TRUE(r) << r.reason;
+  EXPECT_LE(r.evaluations, opt.max_evaluations);
+  EXPECT_GE(r.parks, 13u) << "fewer parks than hops of 3 cells round the column allow";
+  std::size_t group_carries = 0;
+  for (const Step& st : r.steps) {
+    if (st.op != StepOp::carry_group) continue;
+    ++group_carries;
+    ASSERT_EQ(st.moved.size(), group.size());
+    for (std::size_t i = 0; i < group.size(); ++i)
+      EXPECT_EQ(st.moved[i].at, task.moves[i].from + (st.moved[0].at - task.moves[0].from)) << "not rigid";
+  }
+  EXPECT_EQ(group_carries, r.parks + 1);
+  for (std::size_t i = 0; i < group.size(); ++i) EXPECT_EQ(r.steps.back().moved.at(i).at, task.moves[i].to);
+  EXPECT_TRUE(verified(cells, s0, r.steps));
+  std::cout << "[ path     ] sat128 task 142, a row of 15 to " << to_string(task.moves[0].to) << ": " << r.steps.size()
+            << " motions, " << r.parks << " parks, " << r.evaluations << " evaluations\n";
 }
 
 // ---- random bodies -----------------------------------------------------------------------------

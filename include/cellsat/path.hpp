@@ -277,6 +277,10 @@ struct RouteOptions {
   // The short hops' last hops into the target are checked with a few real landings first;
   // parks from which none lands lose that hop (the reach table cannot tell).
   bool check_last_hops = true;
+  // Before the short hops, an arm far from the cell crawls next to it in two stages (to
+  // within 3 cells, then 2): one crawl from far off spends most of its search on the last
+  // crawl into the crowd round the cell.
+  bool approach_in_stages = true;
   // plan_group_carry: a group carry that no single carry makes is flown through group parks
   // (the group set down on the way, translated), with max_transport_parks > 0.
   bool group_transport = true;

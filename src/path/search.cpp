@@ -962,29 +962,40 @@ ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x
   const int hops = g.to_go[0];
   // The arm first crawls next to the cell, when neither end is: each hop's search is capped
   // (hop_evaluations), and a first hop that must also cross the body to the cell runs out.
+  // In two stages, to within kApproachCells + 1 and then kApproachCells: one crawl from far
+  // off spends most of its search on the last crawl into the crowd round the cell (sat128's
+  // task 220: 29,536 evaluations in one search, 3724 in two).
   const Configuration& body = oracle.body();
   const Vec3i from = body.cell(x).at;
-  const auto near = [&](CellIndex i) { return i != kNoCell && i != x && l1(body.cell(i).at - from) <= kApproachCells; };
   Route approach;
   approach.end = start;
-  if (!near(body.find(start.sites[0].cell)) && !near(body.find(start.sites[1].cell))) {
+  const std::size_t approach_budget = rest.max_evaluations / 2;
+  std::size_t approach_used = 0;
+  for (std::int64_t radius : {kApproachCells + 1, kApproachCells}) {
+    if (radius > kApproachCells && !options.approach_in_stages) continue;
+    const auto near = [&](CellIndex i) { return i != kNoCell && i != x && l1(body.cell(i).at - from) <= radius; };
+    const DockedState& now = approach.end;
+    if (near(body.find(now.sites[0].cell)) || near(body.find(now.sites[1].cell))) continue;
     std::vector<Site> goals;
     for (CellIndex i = 0; i < body.size(); ++i)
       if (near(i))
         for (Dir d : kDirs)
           if (oracle.free_site(Site{body.cell(i).id, d})) goals.push_back(Site{body.cell(i).id, d});
     RouteOptions crawl = rest;
-    crawl.max_evaluations = rest.max_evaluations / 2;
-    const Route r = plan_crawl(oracle, start, goals, crawl);
+    crawl.max_evaluations = approach_budget - std::min(approach_budget, approach_used);
+    const Route r = plan_crawl(oracle, now, goals, crawl);
     add_counts(out.counts, r);
+    approach_used += r.evaluations;
     if (r.failure == PathFailure::stopped) {
       out.failure = PathFailure::stopped;
       out.why = r.reason;
       return out;
     }
-    if (r) approach = r;
-    rest.max_evaluations -= std::min(rest.max_evaluations, r.evaluations);
+    if (!r) break;
+    approach.steps.insert(approach.steps.end(), r.steps.begin(), r.steps.end());
+    approach.end = r.end;
   }
+  rest.max_evaluations -= std::min(rest.max_evaluations, approach_used);
   Transport t(g, cell, at, landings, rest, oracle.reach());
   if (failed) t.share_failed_legs(*failed);
   out.route = t.run(oracle, approach.end, 0);
@@ -1297,14 +1308,20 @@ Route group_carry_search(MotionOracle& oracle, const DockedState& start, const s
 }
 
 // A group carry that no single carry makes, flown through group parks: the group set down
-// on the way, translated in its orientation as it stands, each park at most kGroupHopCells
-// cells (L1) from the last, never where it was set down before on this chain, in a valid
-// body; nearest the target first, park_candidates per level (refusals of the reach table
-// do not count), max_transport_parks deep, each hop a group carry search capped at
-// hop_evaluations of what is left of the budget. Depth-first backtracking.
+// on the way, translated in its orientation as it stands, in a valid body. The parks form a
+// graph (every translation of the group inside the body's box grown by one, that overlaps no
+// cell and leaves a valid body; a hop links two within kGroupHopCells cells, L1, and a park
+// that near the target links to it); to_go counts the fewest hops left, breadth-first from
+// the target, without any motion evaluated. The chain is flown depth-first: at each park,
+// the hops one nearer (nearest the target first, park_candidates of them; refusals of the
+// reach table do not count), then up to kSidewaysHops hops no nearer, to parks not already
+// on the chain; max_transport_parks deep; each hop a group carry search capped at
+// hop_evaluations of what is left of the budget. A hop that failed from the same arm state
+// is not flown again (RouteOptions::remember_failed_legs).
 class GroupTransport {
  public:
   static constexpr std::int64_t kGroupHopCells = 3;
+  static constexpr std::size_t kSidewaysHops = 3;
   GroupTransport(const std::vector<std::string>& cells, Vec3i at, const Rotation& orientation,
                  const RouteOptions& options)
       : cells_(cells), at_(at), orientation_(orientation), opt_(options) {}
@@ -1312,31 +1329,99 @@ class GroupTransport {
   std::size_t hops_tried = 0;
   std::string last_reason;
 
+  // The parks of the group in `body` and the hops left from each; the fewest hops from the
+  // group where it stands, -1 when no chain of parks reaches the target.
+  int map(const Configuration& body) {
+    std::vector<bool> in(body.size(), false);
+    std::vector<Vec3i> offsets;
+    const Vec3i here = body.cell(body.find(cells_[0])).at;
+    for (const std::string& c : cells_) {
+      const CellIndex i = body.find(c);
+      in[i] = true;
+      offsets.push_back(body.cell(i).at - here);
+    }
+    const auto low = [](Vec3i a, Vec3i b) { return Vec3i{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; };
+    const auto high = [](Vec3i a, Vec3i b) { return Vec3i{std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}; };
+    Vec3i lo = here, hi = here, olo{}, ohi{};  // the body's box; the group's, from its reference cell
+    for (CellIndex i = 0; i < body.size(); ++i) {
+      lo = low(lo, body.cell(i).at);
+      hi = high(hi, body.cell(i).at);
+    }
+    for (const Vec3i& v : offsets) {
+      olo = low(olo, v);
+      ohi = high(ohi, v);
+    }
+    // A park overlaps no staying cell and touches one (else the body falls apart): checked
+    // cell by cell before the whole body is validated.
+    const auto may_park = [&](Vec3i q) {
+      bool touches = false;
+      for (const Vec3i& v : offsets) {
+        const Vec3i p = q + v;
+        const CellIndex i = body.at(p);
+        if (i != kNoCell && !in[i]) return false;
+        for (Dir d : kDirs) {
+          const CellIndex j = body.at(step(p, d));
+          touches = touches || (j != kNoCell && !in[j]);
+        }
+      }
+      return touches;
+    };
+    parks_ = {here, at_};
+    for (std::int64_t x = lo.x - 1 - ohi.x; x <= hi.x + 1 - olo.x; ++x)
+      for (std::int64_t y = lo.y - 1 - ohi.y; y <= hi.y + 1 - olo.y; ++y)
+        for (std::int64_t z = lo.z - 1 - ohi.z; z <= hi.z + 1 - olo.z; ++z) {
+          const Vec3i q{x, y, z};
+          if (q == here || q == at_ || !may_park(q) || !translated(body, q - here)) continue;
+          parks_.push_back(q);
+        }
+    index_.clear();
+    for (std::size_t k = 0; k < parks_.size(); ++k) index_.emplace(parks_[k], static_cast<int>(k));
+    // Breadth-first from the target (node 1); hops are symmetric between parks.
+    to_go_.assign(parks_.size(), -1);
+    to_go_[1] = 0;
+    std::vector<int> frontier{1};
+    for (std::size_t h = 0; h < frontier.size(); ++h) {
+      const int k = frontier[h];
+      for (int k2 : hops_from(parks_[static_cast<std::size_t>(k)]))
+        if (k2 != 1 && to_go_[static_cast<std::size_t>(k2)] < 0) {
+          to_go_[static_cast<std::size_t>(k2)] = to_go_[static_cast<std::size_t>(k)] + 1;
+          frontier.push_back(k2);
+        }
+    }
+    return to_go_[0];
+  }
+
   std::optional<Route> run(MotionOracle& o, const DockedState& start, std::size_t depth) {
     const Configuration& body = o.body();
     const Cell& ref = body.cell(body.find(cells_[0]));
-    if (auto last = hop(o, start, at_, orientation_)) return last;
-    if (ended() || depth >= opt_.max_transport_parks) return std::nullopt;
     const Vec3i here = ref.at;
+    const int d = to_go_[static_cast<std::size_t>(index_.at(here))];
+    if (d == 1)
+      if (auto last = hop(o, start, at_, orientation_)) return last;
+    if (ended() || depth >= opt_.max_transport_parks) return std::nullopt;
     if (path_.empty()) path_.push_back(here);
-    std::vector<Vec3i> parks;
-    for (std::int64_t x = -kGroupHopCells; x <= kGroupHopCells; ++x)
-      for (std::int64_t y = -kGroupHopCells; y <= kGroupHopCells; ++y)
-        for (std::int64_t z = -kGroupHopCells; z <= kGroupHopCells; ++z) {
-          const Vec3i v{static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)};
-          const Vec3i q = here + v;
-          if (l1(v) == 0 || l1(v) > kGroupHopCells || std::find(path_.begin(), path_.end(), q) != path_.end()) continue;
-          if (translated(body, v)) parks.push_back(q);
-        }
-    std::sort(parks.begin(), parks.end(), [&](Vec3i a, Vec3i b) {
+    std::vector<int> next;
+    for (int k : hops_from(here)) {
+      const int dk = to_go_[static_cast<std::size_t>(k)];
+      const Vec3i q = parks_[static_cast<std::size_t>(k)];
+      if (k == 1 || dk < 0 || dk > d || std::find(path_.begin(), path_.end(), q) != path_.end()) continue;
+      next.push_back(k);
+    }
+    std::sort(next.begin(), next.end(), [&](int ka, int kb) {
+      const int da = to_go_[static_cast<std::size_t>(ka)], db = to_go_[static_cast<std::size_t>(kb)];
+      if (da != db) return da < db;
+      const Vec3i a = parks_[static_cast<std::size_t>(ka)], b = parks_[static_cast<std::size_t>(kb)];
       const std::int64_t la = l1(a - at_), lb = l1(b - at_);
       if (la != lb) return la < lb;
       if (d2(a, at_) != d2(b, at_)) return d2(a, at_) < d2(b, at_);
       return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
     });
-    std::size_t tried = 0;
-    for (Vec3i q : parks) {
-      if (tried >= opt_.park_candidates) break;
+    std::size_t nearer = 0, sideways = 0;
+    for (int k : next) {
+      const bool level = to_go_[static_cast<std::size_t>(k)] == d;
+      std::size_t& tried = level ? sideways : nearer;
+      if (tried >= (level ? kSidewaysHops : opt_.park_candidates)) continue;
+      const Vec3i q = parks_[static_cast<std::size_t>(k)];
       auto leg = hop(o, start, q, ref.orientation);
       if (ended()) return std::nullopt;
       if (!leg) {
@@ -1344,9 +1429,9 @@ class GroupTransport {
         continue;
       }
       ++tried;
-      MotionOracle next(*translated(body, q - here), o.arm(), o.joint_options(), o.seed(), o.shared_reach());
+      MotionOracle next_oracle(*translated(body, q - here), o.arm(), o.joint_options(), o.seed(), o.shared_reach());
       path_.push_back(q);
-      auto rest = run(next, leg->end, depth + 1);
+      auto rest = run(next_oracle, leg->end, depth + 1);
       path_.pop_back();
       if (rest) {
         leg->steps.insert(leg->steps.end(), rest->steps.begin(), rest->steps.end());
@@ -1367,7 +1452,25 @@ class GroupTransport {
   const RouteOptions& opt_;
   PathFailure last_failure_ = PathFailure::none;
   std::vector<Vec3i> path_;  // where the group was set down so far (and its start): never again
+  std::vector<Vec3i> parks_;  // [0] where the group stands, [1] the target, then the parks
+  std::unordered_map<Vec3i, int, Vec3iHash> index_;
+  std::vector<int> to_go_;
+  FailedLegs failed_hops_;
 
+  // The parks (and the target) one hop from p, in the order of parks_.
+  std::vector<int> hops_from(Vec3i p) const {
+    std::vector<int> out;
+    for (std::int64_t x = -kGroupHopCells; x <= kGroupHopCells; ++x)
+      for (std::int64_t y = -kGroupHopCells; y <= kGroupHopCells; ++y)
+        for (std::int64_t z = -kGroupHopCells; z <= kGroupHopCells; ++z) {
+          const Vec3i v{x, y, z};
+          if (l1(v) == 0 || l1(v) > kGroupHopCells) continue;
+          const auto f = index_.find(p + v);
+          if (f != index_.end()) out.push_back(f->second);
+        }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
   // The body with the group moved by v (orientations kept); nullopt when that overlaps a cell
   // or leaves no valid body.
   std::optional<Configuration> translated(const Configuration& body, Vec3i v) const {
@@ -1391,6 +1494,13 @@ class GroupTransport {
     }
     RouteOptions sub = opt_;
     sub.max_evaluations = std::min(opt_.hop_evaluations, opt_.max_evaluations - total.evaluations);
+    // The same hop from the same arm state failed before, reached along another chain.
+    const std::string key = o.state_key(start) + '|' + to_string(o.body().cell(o.body().find(cells_[0])).at) + '>' +
+                            to_string(to);
+    if (opt_.remember_failed_legs && failed_hops_.count(key)) {
+      last_failure_ = PathFailure::unreachable;
+      return std::nullopt;
+    }
     const Route r = group_carry_search(o, start, cells_, to, orientation, sub);
     add_counts(total, r);
     last_failure_ = r.failure;
@@ -1403,6 +1513,7 @@ class GroupTransport {
     if (!r) {
       if (r.failure != PathFailure::not_reachable)
         last_reason = "hop of the group to " + to_string(to) + ": " + r.reason;
+      if (r.failure != PathFailure::budget || sub.max_evaluations == opt_.hop_evaluations) failed_hops_.insert(key);
       return std::nullopt;
     }
     return r;
@@ -1426,6 +1537,17 @@ Route plan_group_carry(MotionOracle& oracle, const DockedState& start, const std
       return direct;
     GroupTransport t(cells, at, orientation, options);
     add_counts(t.total, direct);  // the budget covers the single carry tried first
+    const int hops = t.map(oracle.body());
+    if (hops < 0 || static_cast<std::size_t>(std::max(hops - 1, 1)) > options.max_transport_parks) {
+      Route out = t.total;
+      out.failure = PathFailure::not_reachable;
+      out.reason = direct.reason + "; and " +
+                   (hops < 0 ? std::string("no chain of group parks (valid bodies, hops of at most ") +
+                                   std::to_string(GroupTransport::kGroupHopCells) + " cells) reaches the target"
+                             : "the fewest group parks on the way, " + std::to_string(hops - 1) + ", exceed the " +
+                                   std::to_string(options.max_transport_parks) + " allowed");
+      return out;
+    }
     auto r = t.run(oracle, start, 0);
     Route out = t.total;
     if (r) {
