@@ -1346,12 +1346,13 @@ TEST(Path, ShortHopsLastHopsAreCheckedWithRealLandings) {
 // Approach in stages: sat128's paper grow carries 'com08' from the far end of the plate's
 // top row, [-17, 36, 0], among thrusters, to [-24, 15, -3] under the growing shape, with the
 // arm where the last carry left it, on the shape (cmp16 −y, thr15 −y). Before the short hops
-// the arm crawls next to the cell; as one crawl that search spent the 24,000 evaluations it
-// may use (29,536 needed) on the last crawl into the crowd round the cell, and every capped
-// hop after it then had to cross the body as well: the task failed. In two stages (within 3
-// cells, then 2) the crawl costs a few thousand. The property: with the planner's budget
-// for a paper task, the route passes the verifier, and without the stages the same search
-// fails. (Release only: about 15 s.)
+// the arm crawls next to the cell; as one plain A* crawl that search spent the 24,000
+// evaluations it may use (29,536 needed) on the last crawl into the crowd round the cell,
+// and every capped hop after it then had to cross the body as well: the task failed. In two
+// stages (within 3 cells, then 2), each greedy (approach_crawl_weight 2), the crawl costs a
+// few thousand or less. The property: with the planner's budget for a paper task, the route
+// passes the verifier, and with one plain crawl the same search fails. (Release only:
+// about 15 s.)
 TEST(Path, ShortHopsApproachTheCellInStages) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "about 15 s in Release; the transport tests exercise the same search";
@@ -1369,15 +1370,16 @@ TEST(Path, ShortHopsApproachTheCellInStages) {
   quick.pick = CandidatePick::first_free;
   RouteOptions at_once = opt;
   at_once.approach_in_stages = false;
+  at_once.approach_crawl_weight = 1;
   MotionOracle o1(make_body(cells), {}, quick, 7), o2(make_body(cells), {}, quick, 7);
   const Route r = plan_carry(o1, s0, at220->cell, task.moves[0].to, task.moves[0].orientation, opt);
   const Route old = plan_carry(o2, s0, at220->cell, task.moves[0].to, task.moves[0].orientation, at_once);
   ASSERT_TRUE(r) << r.reason;
   EXPECT_LE(r.evaluations, opt.max_evaluations);
   EXPECT_TRUE(verified(cells, s0, r.steps));
-  EXPECT_FALSE(old) << "routes with one approach crawl too: the case no longer shows the stages";
+  EXPECT_FALSE(old) << "routes with one plain approach crawl too: the case no longer shows the stages";
   std::cout << "[ path     ] sat128 task 220, com08 to " << to_string(task.moves[0].to) << ": " << r.steps.size()
-            << " motions, " << r.parks << " parks, " << r.evaluations << " evaluations; one approach crawl: "
+            << " motions, " << r.parks << " parks, " << r.evaluations << " evaluations; one plain approach crawl: "
             << to_string(old.failure) << " after " << old.evaluations << "\n";
 }
 

@@ -281,6 +281,12 @@ struct RouteOptions {
   // within 3 cells, then 2): one crawl from far off spends most of its search on the last
   // crawl into the crowd round the cell.
   bool approach_in_stages = true;
+  // Crawl searches order their edges by g + 1 + crawl_weight · h: 1 is plain A* (the fewest
+  // crawls, within the budget); more is greedier, fewer evaluations for routes that may be
+  // longer. The short hops' approach crawls use approach_crawl_weight instead
+  // (docs/path-planning.md, "Short hops").
+  int crawl_weight = 1;
+  int approach_crawl_weight = 2;
   // plan_group_carry: a group carry that no single carry makes is flown through group parks
   // (the group set down on the way, translated), with max_transport_parks > 0.
   bool group_transport = true;

@@ -316,7 +316,7 @@ class Search {
       for (Site& t : o_.crawl_targets(base, from)) {
         const int ht = h(base, t);
         if (ht >= kNoWay) continue;
-        const int f = n.g + 1 + ht;
+        const int f = n.g + 1 + (carrying ? ht : std::max(opt_.crawl_weight, 1) * ht);
         const double near = distance(base, t);
         queue_.push(Edge{f, n.g + 1, seq_++, id, e, std::move(t), false, near});
       }
@@ -962,9 +962,11 @@ ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x
   const int hops = g.to_go[0];
   // The arm first crawls next to the cell, when neither end is: each hop's search is capped
   // (hop_evaluations), and a first hop that must also cross the body to the cell runs out.
-  // In two stages, to within kApproachCells + 1 and then kApproachCells: one crawl from far
-  // off spends most of its search on the last crawl into the crowd round the cell (sat128's
-  // task 220: 29,536 evaluations in one search, 3724 in two).
+  // In two stages, to within kApproachCells + 1 and then kApproachCells, each a greedy search
+  // (RouteOptions::approach_crawl_weight): as one plain A* from far off, the search spent
+  // most of its evaluations on the last crawl into the crowd round the cell (sat128's task
+  // 220: 29,536 evaluations in one search, 3724 in two), and crossing sat128's grown shape
+  // took 18,000-32,000 for 9 crawls that weight 2 finds in 750-4100 (task 293).
   const Configuration& body = oracle.body();
   const Vec3i from = body.cell(x).at;
   Route approach;
@@ -983,6 +985,7 @@ ShortHops short_hops(MotionOracle& oracle, const DockedState& start, CellIndex x
           if (oracle.free_site(Site{body.cell(i).id, d})) goals.push_back(Site{body.cell(i).id, d});
     RouteOptions crawl = rest;
     crawl.max_evaluations = approach_budget - std::min(approach_budget, approach_used);
+    crawl.crawl_weight = options.approach_crawl_weight;
     const Route r = plan_crawl(oracle, now, goals, crawl);
     add_counts(out.counts, r);
     approach_used += r.evaluations;
