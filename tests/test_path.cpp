@@ -1029,6 +1029,21 @@ std::optional<PaperTaskBody> paper_task(const std::string& example, std::size_t 
   return out;
 }
 
+// The route options the planner gives a paper task (route_task): `times` the default
+// motion evaluations (16 there; a test may need fewer) and twice the park positions.
+RouteOptions paper_route(std::size_t times = 16) {
+  RouteOptions o = PlanOptions::default_route();
+  o.max_evaluations *= times;
+  o.park_candidates *= 2;
+  return o;
+}
+// The paper planner's pick: the first free candidate (about four times faster here).
+JointPlanOptions first_free_pick() {
+  JointPlanOptions o;
+  o.pick = CandidatePick::first_free;
+  return o;
+}
+
 // Short hops: the paper plan of sat28 melts 'com01', a communication cell with its dish up,
 // from [1, 3, 0] across the plate to [11, 5, 0]. Along the fewest hops (one park) every
 // long carry meets the dishes, nozzles and panels of the plate and the search uses its 3000
@@ -1183,11 +1198,8 @@ TEST(Path, TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark) {
   const std::string& cell = at60->cell;
   ASSERT_EQ(cell, "thr09");
   const DockedState s0 = start_in(cells, site("cmp16", Dir::pz), site("ctl12", Dir::pz));
-  RouteOptions opt = PlanOptions::default_route();
-  opt.max_evaluations *= 4;
-  opt.park_candidates *= 2;
-  JointPlanOptions quick;  // the paper planner's pick: the first free candidate, four times faster here
-  quick.pick = CandidatePick::first_free;
+  const RouteOptions opt = paper_route(4);
+  const JointPlanOptions quick = first_free_pick();
   MotionOracle o(make_body(cells), {}, quick, 7);
   const Vec3i to = task.moves[0].to;
   const Route r = plan_carry(o, s0, cell, to, task.moves[0].orientation, opt);
@@ -1233,11 +1245,8 @@ TEST(Path, ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks) {
   const std::string& cell = at61->cell;
   ASSERT_EQ(cell, "sol09");
   const DockedState s0 = start_in(cells, site("nav05", Dir::pz), site("cmp14", Dir::pz));
-  RouteOptions opt = PlanOptions::default_route();
-  opt.max_evaluations *= 16;  // the paper planner's budget for its tasks
-  opt.park_candidates *= 2;
-  JointPlanOptions quick;  // the paper planner's pick: the first free candidate, four times faster here
-  quick.pick = CandidatePick::first_free;
+  const RouteOptions opt = paper_route();
+  const JointPlanOptions quick = first_free_pick();
   const Vec3i to = task.moves[0].to;
   RouteOptions nearer_only = opt;
   nearer_only.level_hops_everywhere = false;
@@ -1275,11 +1284,8 @@ TEST(Path, TransportDoesNotFlyAFailedLegAgain) {
   const Task& task = at12->task;
   ASSERT_EQ(at12->cell, "sol03");
   const DockedState s0 = start_in(cells, site("nav01", Dir::pz), site("cmp02", Dir::pz));
-  RouteOptions opt = PlanOptions::default_route();
-  opt.max_evaluations *= 16;
-  opt.park_candidates *= 2;
-  JointPlanOptions quick;
-  quick.pick = CandidatePick::first_free;
+  const RouteOptions opt = paper_route();
+  const JointPlanOptions quick = first_free_pick();
   RouteOptions forgetful = opt;
   forgetful.remember_failed_legs = false;
   MotionOracle o1(make_body(cells), {}, quick, 7), o2(make_body(cells), {}, quick, 7);
@@ -1315,11 +1321,8 @@ TEST(Path, ShortHopsLastHopsAreCheckedWithRealLandings) {
   const Task& task = at95->task;
   ASSERT_EQ(at95->cell, "sol20");
   const DockedState s0 = start_in(cells, site("pwr16", Dir::pz), site("nav11", Dir::pz));
-  RouteOptions opt = PlanOptions::default_route();
-  opt.max_evaluations *= 4;
-  opt.park_candidates *= 2;
-  JointPlanOptions quick;
-  quick.pick = CandidatePick::first_free;
+  const RouteOptions opt = paper_route(4);
+  const JointPlanOptions quick = first_free_pick();
   const Vec3i to = task.moves[0].to;
   MotionOracle o(make_body(cells), {}, quick, 7);
   const Route r = plan_carry(o, s0, at95->cell, to, task.moves[0].orientation, opt);
@@ -1363,11 +1366,8 @@ TEST(Path, ShortHopsApproachTheCellInStages) {
   const Task& task = at220->task;
   ASSERT_EQ(at220->cell, "com08");
   const DockedState s0 = start_in(cells, site("cmp16", Dir::ny), site("thr15", Dir::ny));
-  RouteOptions opt = PlanOptions::default_route();
-  opt.max_evaluations *= 16;
-  opt.park_candidates *= 2;
-  JointPlanOptions quick;
-  quick.pick = CandidatePick::first_free;
+  const RouteOptions opt = paper_route();
+  const JointPlanOptions quick = first_free_pick();
   RouteOptions at_once = opt;
   at_once.approach_in_stages = false;
   at_once.approach_crawl_weight = 1;
@@ -1465,8 +1465,7 @@ TEST(Path, GroupTransportGoesRoundTheColumnByHopsToGo) {
   ASSERT_EQ(task.moves[0].to, (Vec3i{1, 15, 0}));
   const DockedState s0 = start_in(cells, site("ctl01", Dir::pz), site("nav01", Dir::pz));
   const RouteOptions opt = PlanOptions::default_route();
-  JointPlanOptions quick;
-  quick.pick = CandidatePick::first_free;
+  const JointPlanOptions quick = first_free_pick();
   MotionOracle o(make_body(cells), {}, quick, 7);
   const Route r = plan_group_carry(o, s0, group, task.moves[0].to, task.moves[0].orientation, opt);
   ASSERT_TRUE(r) << r.reason;

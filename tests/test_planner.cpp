@@ -653,30 +653,37 @@ TEST(PlannerExamples, Sat28PaperPlansAndVerifies) {
             << s.duration_s << " s; planning " << s.time_ms.total << " ms; " << r.evaluations << " evaluations\n";
 }
 
-// The paper's order is fixed, so its carries get sixteen times the route options' motion
-// evaluations (route_task). sat128's melt carries take its cells one by one across the
-// 8 x 16 plate to the intermediate; each of these stopped the paper plan once:
+// sat128 end to end with the paper's planner: 312 tasks (128 melt carries across the 8 x 16
+// plate to the intermediate, 56 sort tasks, 50 of them group carries of up to 24 cells,
+// and 128 grow carries) must all route, and the plan must pass the verifier. The paper's
+// order is fixed, so its carries get sixteen times the route options' motion evaluations
+// (route_task). Each of these stopped the plan once:
 // - task 42, `sol12`, a panel lying in the plate, leaves only by a first hop away from its
-//   target (the transport's hops back, Path.TransportStepsBackWhereNoNearerHopLeaves);
+//   target (Path.TransportStepsBackWhereNoNearerHopLeaves);
 // - task 60, `thr09`, lands only from a last park where it is turned as it lands
 //   (Path.TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark);
 // - task 61, `sol09`, needs a level hop at a park on the way
-//   (Path.ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks).
-// Some of the 61 need more than four times the default 3000 evaluations. The run stops once
-// task 61 is reported: all 61 must have routed. (About 170 s in Release.)
-TEST(PlannerExamples, Sat128PaperRoutesItsFirst61MeltCarries) {
+//   (Path.ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks);
+// - task 142, the top row of 15 cells to the column's foot, goes round the column
+//   (Path.GroupTransportGoesRoundTheColumnByHopsToGo);
+// - tasks 220 and 293, grow carries from the plate with the arm on the grown shape, need the
+//   approach in greedy stages (Path.ShortHopsApproachTheCellInStages).
+// Some tasks need more than four times the default 3000 evaluations. (About 13 minutes in
+// Release; the longest test of the suite.)
+TEST(PlannerExamples, Sat128PaperPlansAndVerifies) {
 #ifdef CELLSAT_SANITIZED
-  GTEST_SKIP() << "the 128-cell carries run in the Release suite only";
+  GTEST_SKIP() << "the 128-cell plan runs in the Release suite only";
 #endif
-  auto p = io::load_problem(std::string(CELLSAT_SOURCE_DIR) + "/data/examples/sat128/problem.yaml");
-  ASSERT_TRUE(p) << p.error.to_string();
   PlanOptions o = paper_options();
   std::vector<TaskProgress> heard;
   o.progress = [&](const TaskProgress& t) { heard.push_back(t); };
-  o.stop = [&] { return heard.size() >= 61; };
-  const PlanResult r = plan(*p, o);
-  EXPECT_EQ(r.status, PlanStatus::stopped) << r.message;
-  ASSERT_EQ(heard.size(), 61u);
+  std::optional<Problem> p;
+  PlanResult r;
+  plan_example_verified("sat128", o, p, r);
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(r.tasks_total, 312u);
+  EXPECT_EQ(r.tasks_done, r.tasks_total);
+  ASSERT_EQ(heard.size(), 312u) << "a paper task is searched once: no task failed";
   std::size_t most = 0;
   for (const TaskProgress& t : heard) {
     EXPECT_TRUE(t.ok) << t.task << ": " << t.reason;
@@ -685,10 +692,17 @@ TEST(PlannerExamples, Sat128PaperRoutesItsFirst61MeltCarries) {
   EXPECT_GT(most, 4 * PlanOptions::default_route().max_evaluations);
   EXPECT_NE(heard[41].task.find("'sol12'"), std::string::npos) << heard[41].task;
   EXPECT_NE(heard[59].task.find("'thr09'"), std::string::npos) << heard[59].task;
-  EXPECT_NE(heard.back().task.find("'sol09'"), std::string::npos) << heard.back().task;
-  std::cout << "[ sat128   ] paper: " << heard.size() << " tasks routed, at most " << most
-            << " evaluations a task; " << heard.back().task << ": " << heard.back().steps << " motions, "
-            << heard.back().parks << " parks, " << heard.back().evaluations << " evaluations\n";
+  EXPECT_NE(heard[60].task.find("'sol09'"), std::string::npos) << heard[60].task;
+  EXPECT_NE(heard[141].task.find("group of 15 cells held by 'cmp01'"), std::string::npos) << heard[141].task;
+  EXPECT_NE(heard[219].task.find("'com08'"), std::string::npos) << heard[219].task;
+  EXPECT_NE(heard[292].task.find("'com02'"), std::string::npos) << heard[292].task;
+  const PlanStats& s = r.plan->stats;
+  EXPECT_GT(s.group_carries, 0u) << "the sort's rows move as groups";
+  EXPECT_GE(s.carries + s.group_carries, 2 * p->initial.size()) << "the paper carries every cell twice at least";
+  EXPECT_TRUE(r.fallback.empty()) << r.fallback;
+  std::cout << "[ sat128   ] paper: " << motion_counts(s) << ", " << s.group_carries << " group carries; duration "
+            << s.duration_s << " s; planning " << s.time_ms.total << " ms; " << r.evaluations
+            << " evaluations, at most " << most << " a task\n";
 }
 
 }  // namespace
