@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <random>
@@ -505,6 +506,13 @@ void plan_example_verified(const std::string& name, const PlanOptions& o, std::o
   const VerifyReport v = verify(*p, *r.plan);
   ASSERT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
                  << v.violation->message;
+  // CELLSAT_TEST_PLANS=DIR keeps each verified example plan as DIR/NAME-PLANNER.json: .ci/run
+  // hands sat128's to the browser viewer's test rather than planning it again (12 min).
+  if (const char* dir = std::getenv("CELLSAT_TEST_PLANS"); dir && *dir) {
+    const std::string out = std::string(dir) + "/" + name + "-" + o.planner + ".json";
+    const auto failed = io::write_plan(out, *r.plan);
+    EXPECT_FALSE(failed) << failed->to_string();
+  }
 }
 
 // The options of the examples' direct end-to-end runs, and how their figures are printed.
