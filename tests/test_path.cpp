@@ -1043,6 +1043,14 @@ JointPlanOptions first_free_pick() {
   o.pick = CandidatePick::first_free;
   return o;
 }
+// Task t's first move carried from s0 with `options`, in a fresh oracle as the paper planner
+// has it (the first free candidate, seed 7): each call starts cold, so two calls with one
+// switch apart compare that switch alone.
+Route carry_paper_task(const PaperTaskBody& t, const DockedState& s0, const RouteOptions& options) {
+  MotionOracle o(make_body(t.cells), {}, first_free_pick(), 7);
+  const TaskMove& m = t.task.moves.at(0);
+  return plan_carry(o, s0, t.cell, m.to, m.orientation, options);
+}
 
 // Short hops: the paper plan of sat28 melts 'com01', a communication cell with its dish up,
 // from [1, 3, 0] across the plate to [11, 5, 0]. Along the fewest hops (one park) every
@@ -1199,10 +1207,8 @@ TEST(Path, TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark) {
   ASSERT_EQ(cell, "thr09");
   const DockedState s0 = start_in(cells, site("cmp16", Dir::pz), site("ctl12", Dir::pz));
   const RouteOptions opt = paper_route(4);
-  const JointPlanOptions quick = first_free_pick();
-  MotionOracle o(make_body(cells), {}, quick, 7);
   const Vec3i to = task.moves[0].to;
-  const Route r = plan_carry(o, s0, cell, to, task.moves[0].orientation, opt);
+  const Route r = carry_paper_task(*at60, s0, opt);
   ASSERT_TRUE(r) << r.reason;
   EXPECT_LE(r.evaluations, opt.max_evaluations);
   EXPECT_TRUE(verified(cells, s0, r.steps));
@@ -1215,8 +1221,7 @@ TEST(Path, TransportSetsTheCellDownTurnedAsItLandsAtItsLastPark) {
       << "the last park holds the cell turned " << to_string(parked.orientation);
   RouteOptions any_turn = opt;
   any_turn.last_park_as_landed = false;
-  MotionOracle o2(make_body(cells), {}, quick, 7);
-  const Route old = plan_carry(o2, s0, cell, to, task.moves[0].orientation, any_turn);
+  const Route old = carry_paper_task(*at60, s0, any_turn);
   EXPECT_TRUE(!old || 3 * r.evaluations < 2 * old.evaluations)
       << "it routes as cheaply with the last park in any turn: the case no longer shows the rule";
   std::cout << "[ path     ] sat128 task 60, thr09 to " << to_string(to) << ": last park " << to_string(parked.at)
@@ -1246,17 +1251,14 @@ TEST(Path, ShortHopsStepSidewaysAtAParkWhenNoNearerChainWorks) {
   ASSERT_EQ(cell, "sol09");
   const DockedState s0 = start_in(cells, site("nav05", Dir::pz), site("cmp14", Dir::pz));
   const RouteOptions opt = paper_route();
-  const JointPlanOptions quick = first_free_pick();
   const Vec3i to = task.moves[0].to;
   RouteOptions nearer_only = opt;
   nearer_only.level_hops_everywhere = false;
-  MotionOracle o1(make_body(cells), {}, quick, 7);
-  const Route old = plan_carry(o1, s0, cell, to, task.moves[0].orientation, nearer_only);
+  const Route old = carry_paper_task(*at61, s0, nearer_only);
   ASSERT_FALSE(old) << "it routes with nearer hops only: the case no longer shows the level hops";
   EXPECT_EQ(old.failure, PathFailure::unreachable) << old.reason;
   EXPECT_LT(old.evaluations, opt.max_evaluations);
-  MotionOracle o(make_body(cells), {}, quick, 7);
-  const Route r = plan_carry(o, s0, cell, to, task.moves[0].orientation, opt);
+  const Route r = carry_paper_task(*at61, s0, opt);
   ASSERT_TRUE(r) << r.reason;
   EXPECT_LE(r.evaluations, opt.max_evaluations);
   EXPECT_GT(r.evaluations, old.evaluations) << "the level pass runs after the nearer chains are spent";
@@ -1281,16 +1283,13 @@ TEST(Path, TransportDoesNotFlyAFailedLegAgain) {
   const auto at12 = paper_task("sat128", 11);
   ASSERT_TRUE(at12);
   const std::vector<Cell>& cells = at12->cells;
-  const Task& task = at12->task;
   ASSERT_EQ(at12->cell, "sol03");
   const DockedState s0 = start_in(cells, site("nav01", Dir::pz), site("cmp02", Dir::pz));
   const RouteOptions opt = paper_route();
-  const JointPlanOptions quick = first_free_pick();
   RouteOptions forgetful = opt;
   forgetful.remember_failed_legs = false;
-  MotionOracle o1(make_body(cells), {}, quick, 7), o2(make_body(cells), {}, quick, 7);
-  const Route r = plan_carry(o1, s0, at12->cell, task.moves[0].to, task.moves[0].orientation, opt);
-  const Route old = plan_carry(o2, s0, at12->cell, task.moves[0].to, task.moves[0].orientation, forgetful);
+  const Route r = carry_paper_task(*at12, s0, opt);
+  const Route old = carry_paper_task(*at12, s0, forgetful);
   ASSERT_TRUE(r) << r.reason;
   ASSERT_TRUE(old) << old.reason;
   EXPECT_TRUE(verified(cells, s0, r.steps));
@@ -1322,10 +1321,8 @@ TEST(Path, ShortHopsLastHopsAreCheckedWithRealLandings) {
   ASSERT_EQ(at95->cell, "sol20");
   const DockedState s0 = start_in(cells, site("pwr16", Dir::pz), site("nav11", Dir::pz));
   const RouteOptions opt = paper_route(4);
-  const JointPlanOptions quick = first_free_pick();
   const Vec3i to = task.moves[0].to;
-  MotionOracle o(make_body(cells), {}, quick, 7);
-  const Route r = plan_carry(o, s0, at95->cell, to, task.moves[0].orientation, opt);
+  const Route r = carry_paper_task(*at95, s0, opt);
   ASSERT_TRUE(r) << r.reason;
   EXPECT_LE(r.evaluations, opt.max_evaluations);
   EXPECT_TRUE(verified(cells, s0, r.steps));
@@ -1337,8 +1334,7 @@ TEST(Path, ShortHopsLastHopsAreCheckedWithRealLandings) {
   EXPECT_TRUE(last_park.x > to.x || last_park.y > to.y) << "last park " << to_string(last_park);
   RouteOptions unchecked = opt;
   unchecked.check_last_hops = false;
-  MotionOracle o2(make_body(cells), {}, quick, 7);
-  const Route old = plan_carry(o2, s0, at95->cell, to, task.moves[0].orientation, unchecked);
+  const Route old = carry_paper_task(*at95, s0, unchecked);
   EXPECT_FALSE(old) << "it routes without the check: the case no longer shows it";
   EXPECT_EQ(old.failure, PathFailure::budget) << old.reason;
   std::cout << "[ path     ] sat128 task 95, sol20 to " << to_string(to) << ": last park " << to_string(last_park)
@@ -1367,13 +1363,11 @@ TEST(Path, ShortHopsApproachTheCellInStages) {
   ASSERT_EQ(at220->cell, "com08");
   const DockedState s0 = start_in(cells, site("cmp16", Dir::ny), site("thr15", Dir::ny));
   const RouteOptions opt = paper_route();
-  const JointPlanOptions quick = first_free_pick();
   RouteOptions at_once = opt;
   at_once.approach_in_stages = false;
   at_once.approach_crawl_weight = 1;
-  MotionOracle o1(make_body(cells), {}, quick, 7), o2(make_body(cells), {}, quick, 7);
-  const Route r = plan_carry(o1, s0, at220->cell, task.moves[0].to, task.moves[0].orientation, opt);
-  const Route old = plan_carry(o2, s0, at220->cell, task.moves[0].to, task.moves[0].orientation, at_once);
+  const Route r = carry_paper_task(*at220, s0, opt);
+  const Route old = carry_paper_task(*at220, s0, at_once);
   ASSERT_TRUE(r) << r.reason;
   EXPECT_LE(r.evaluations, opt.max_evaluations);
   EXPECT_TRUE(verified(cells, s0, r.steps));

@@ -1335,12 +1335,12 @@ class GroupTransport {
   // The parks of the group in `body` and the hops left from each; the fewest hops from the
   // group where it stands, -1 when no chain of parks reaches the target.
   int map(const Configuration& body) {
-    std::vector<bool> in(body.size(), false);
+    in_.assign(body.size(), false);
     std::vector<Vec3i> offsets;
     const Vec3i here = body.cell(body.find(cells_[0])).at;
     for (const std::string& c : cells_) {
       const CellIndex i = body.find(c);
-      in[i] = true;
+      in_[i] = true;
       offsets.push_back(body.cell(i).at - here);
     }
     const auto low = [](Vec3i a, Vec3i b) { return Vec3i{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; };
@@ -1361,10 +1361,10 @@ class GroupTransport {
       for (const Vec3i& v : offsets) {
         const Vec3i p = q + v;
         const CellIndex i = body.at(p);
-        if (i != kNoCell && !in[i]) return false;
+        if (i != kNoCell && !in_[i]) return false;
         for (Dir d : kDirs) {
           const CellIndex j = body.at(step(p, d));
-          touches = touches || (j != kNoCell && !in[j]);
+          touches = touches || (j != kNoCell && !in_[j]);
         }
       }
       return touches;
@@ -1458,6 +1458,9 @@ class GroupTransport {
   std::vector<Vec3i> parks_;  // [0] where the group stands, [1] the target, then the parks
   std::unordered_map<Vec3i, int, Vec3iHash> index_;
   std::vector<int> to_go_;
+  // in_[i]: cell i is one of the group. Set by map(); it holds for every translated body too,
+  // since a translation keeps the cells in the body's order.
+  std::vector<bool> in_;
   FailedLegs failed_hops_;
 
   // The parks (and the target) one hop from p, in the order of parks_.
@@ -1477,12 +1480,10 @@ class GroupTransport {
   // The body with the group moved by v (orientations kept); nullopt when that overlaps a cell
   // or leaves no valid body.
   std::optional<Configuration> translated(const Configuration& body, Vec3i v) const {
-    std::vector<bool> in(body.size(), false);
-    for (const std::string& c : cells_) in[body.find(c)] = true;
     Configuration out(body.catalog_ptr());  // the cells in the body's order, as with_cell_at keeps it
     for (CellIndex i = 0; i < body.size(); ++i) {
       Cell c = body.cell(i);
-      if (in[i]) c.at = c.at + v;
+      if (in_[i]) c.at = c.at + v;
       if (out.add(std::move(c))) return std::nullopt;  // overlap
     }
     if (out.validate(false)) return std::nullopt;
