@@ -142,6 +142,35 @@ TEST_F(Bench, BaselineVerdicts) {
   for (const json& rec : out["records"]) EXPECT_EQ(rec["baseline"]["verdict"], "improved");
 }
 
+// --case-time-limit: one case (of one planner) gets its own end-to-end limit, so CI can give
+// a case that needs a little longer (sat28 paper, about 32 s) the time to be compared with
+// the baseline without raising every other run's limit. Here plate4's paper runs get a
+// limit far too short to plan, the direct ones keep --time-limit: the property is that only
+// the named runs change, and each record says which limit it had.
+TEST_F(Bench, CaseTimeLimitAppliesToTheNamedRunsOnly) {
+  const Outcome r = bench(
+      "--suite suite --json out.json --no-baseline --repeats 1 --time-limit 120 --case-time-limit plate4/paper=1e-9");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const json j = read_json("out.json");
+  EXPECT_EQ(j["options"]["case_time_limits"]["plate4/paper"], 1e-9);
+  ASSERT_EQ(j["records"].size(), 2u);
+  for (const json& rec : j["records"]) {
+    SCOPED_TRACE(rec["planner"].get<std::string>());
+    if (rec["planner"] == "paper") {
+      EXPECT_EQ(rec["time_limit_s"], 1e-9);
+      EXPECT_EQ(rec["status"], "time limit") << rec["message"];
+      EXPECT_TRUE(rec["motions"].is_null());
+    } else {
+      EXPECT_EQ(rec["time_limit_s"], 120);
+      EXPECT_EQ(rec["status"], "ok") << rec["message"];
+    }
+  }
+  // Without a planner the limit is the case's for every planner.
+  const Outcome all = bench("--suite suite --json out.json --no-baseline --repeats 1 --case-time-limit plate4=1e-9");
+  ASSERT_EQ(all.status, 0) << all.out << all.err;
+  for (const json& rec : read_json("out.json")["records"]) EXPECT_EQ(rec["status"], "time limit") << rec["planner"];
+}
+
 TEST_F(Bench, BadArgumentsExit2) {
   EXPECT_EQ(bench("--no-such-option").status, 2);
   EXPECT_EQ(bench("--suite nowhere --no-baseline").status, 2);
@@ -150,6 +179,12 @@ TEST_F(Bench, BadArgumentsExit2) {
   EXPECT_EQ(bench("--suite suite --no-baseline --cases '^nothing$'").status, 2);
   EXPECT_EQ(bench("--suite suite --no-baseline --repeats 0").status, 2);
   EXPECT_EQ(bench("--suite suite --no-baseline --update-baseline").status, 2);
+  // A case limit that is malformed, or names no case of the suite (a typo would do nothing).
+  for (const char* bad : {"plate4", "plate4=", "=5", "plate4=abc", "plate4=-1", "nope=5", "plate4/nope=5"}) {
+    const Outcome o = bench(std::string("--suite suite --no-baseline --task-only --case-time-limit ") + quote(bad));
+    EXPECT_EQ(o.status, 2) << bad << ": " << o.err;
+    EXPECT_NE(o.err.find("--case-time-limit"), std::string::npos) << o.err;
+  }
   // No baseline in the suite and none asked for.
   Outcome r = bench("--suite suite --task-only");
   EXPECT_EQ(r.status, 2);

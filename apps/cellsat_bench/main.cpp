@@ -21,7 +21,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -60,6 +62,9 @@ struct BenchArgs {
   std::vector<std::string> planners;  // empty: every planner
   std::string cases;       // regex on the case name (search)
   double time_limit = 30.0;
+  // --case-time-limit CASE[/PLANNER]=S, as given; parsed into case_limits by bench().
+  std::vector<std::string> case_limit_args;
+  std::map<std::pair<std::string, std::string>, double> case_limits;  // (case, planner or "") -> s
   unsigned repeats = 3;
   double repeat_below = 10.0;  // seconds: only runs that finished ok faster are repeated
   unsigned jobs = 1;
@@ -87,6 +92,7 @@ struct TaskFigures {
 struct Record {
   const Case* c = nullptr;
   std::string planner;
+  double time_limit = 0.0;  // of this run end to end: --time-limit, or its --case-time-limit
   TaskFigures tasks;
   bool ran = false;  // end to end (not with --task-only)
   std::string status;
@@ -238,7 +244,7 @@ void run(Record& r, const BenchArgs& a) {
   cellsat::PlanOptions options;
   options.planner = r.planner;
   options.seed = a.seed;
-  options.time_limit_s = a.time_limit;
+  options.time_limit_s = r.time_limit;
   for (unsigned i = 0; i < std::max(1u, a.repeats); ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     cellsat::PlanResult res = cellsat::plan(p, options);
@@ -436,6 +442,13 @@ std::string baseline_text(const std::vector<Record>& records, const std::map<Key
 
 // ---- output ---------------------------------------------------------------------------
 
+// The --case-time-limit values: {"CASE": S} or {"CASE/PLANNER": S}.
+json case_limits_json(const std::map<std::pair<std::string, std::string>, double>& limits) {
+  json j = json::object();
+  for (const auto& [key, seconds] : limits) j[key.second.empty() ? key.first : key.first + "/" + key.second] = seconds;
+  return j;
+}
+
 json record_json(const Record& r) {
   json j = {{"case", r.c->name},
             {"file", r.c->file},
@@ -443,6 +456,7 @@ json record_json(const Record& r) {
             {"planner", r.planner},
             {"lower_bound_carries", r.c->lower_bound}};
   if (r.ran) {
+    j["time_limit_s"] = r.time_limit;
     j["status"] = r.status;
     j["message"] = r.message;
     j["fallback"] = r.fallback;
@@ -537,6 +551,28 @@ void print_table(std::ostream& out, const std::vector<Record>& records) {
   for (const auto& row : rows) line(row);
 }
 
+// "CASE=S" or "CASE/PLANNER=S" (PLANNER one of cellsat::planner_names(); otherwise the
+// slash belongs to the case's name) into `out`; false when malformed.
+bool parse_case_limit(const std::string& arg, std::map<std::pair<std::string, std::string>, double>& out) {
+  const auto eq = arg.rfind('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == arg.size()) return false;
+  std::string name = arg.substr(0, eq), planner;
+  if (const auto slash = name.rfind('/'); slash != std::string::npos) {
+    const auto names = cellsat::planner_names();
+    const std::string tail = name.substr(slash + 1);
+    if (std::find(names.begin(), names.end(), tail) != names.end()) {
+      planner = tail;
+      name.erase(slash);
+    }
+  }
+  const std::string value = arg.substr(eq + 1);
+  char* end = nullptr;
+  const double seconds = std::strtod(value.c_str(), &end);
+  if (name.empty() || end != value.c_str() + value.size() || !(seconds >= 0.0) || !std::isfinite(seconds)) return false;
+  out[{name, planner}] = seconds;
+  return true;
+}
+
 int bench(const BenchArgs& a) {
   const std::string dir = suite_dir(a.suite);
   std::vector<std::string> planners = a.planners;
@@ -571,6 +607,18 @@ int bench(const BenchArgs& a) {
     std::cerr << error << "\n";
     return kBadInput;
   }
+  // A case limit must name a case of the suite (and a planner, if it names one): a typo
+  // would otherwise leave the run at --time-limit without a word.
+  for (const auto& [key, seconds] : a.case_limits) {
+    const bool known = std::any_of(cases.begin(), cases.end(), [&](const Case& c) { return c.name == key.first; });
+    const auto names = cellsat::planner_names();
+    if (!known || (!key.second.empty() && std::find(names.begin(), names.end(), key.second) == names.end())) {
+      std::cerr << "cellsat_bench: --case-time-limit " << key.first << (key.second.empty() ? "" : "/" + key.second)
+                << ": " << (known ? "no planner '" + key.second + "'" : "no case '" + key.first + "' in " + dir)
+                << "\n";
+      return kBadInput;
+    }
+  }
   std::vector<Record> records;
   for (const Case& c : cases) {
     if (filter && !std::regex_search(c.name, *filter)) continue;
@@ -578,6 +626,9 @@ int bench(const BenchArgs& a) {
       Record r;
       r.c = &c;
       r.planner = p;
+      r.time_limit = a.time_limit;
+      if (auto it = a.case_limits.find({c.name, p}); it != a.case_limits.end()) r.time_limit = it->second;
+      else if (auto any = a.case_limits.find({c.name, ""}); any != a.case_limits.end()) r.time_limit = any->second;
       records.push_back(std::move(r));
     }
   }
@@ -632,6 +683,8 @@ int bench(const BenchArgs& a) {
   std::cout << "\n" << records.size() << " runs in " << fixed(wall_s, 1) << " s on " << threads
             << " hardware threads" << (machine_cpu.empty() ? "" : " (" + machine_cpu + ")") << "; time limit "
             << a.time_limit << " s per run end to end";
+  for (const auto& [key, seconds] : a.case_limits)
+    std::cout << ", " << key.first << (key.second.empty() ? "" : " " + key.second) << " " << seconds << " s";
   std::size_t ok = 0;
   for (const Record& r : records) ok += r.status == "ok";
   if (!a.task_only) std::cout << "; " << ok << " planned end to end and verified";
@@ -653,6 +706,7 @@ int bench(const BenchArgs& a) {
                 {"suite", dir},
                 {"options",
                  {{"time_limit_s", a.time_limit},
+                  {"case_time_limits", case_limits_json(a.case_limits)},
                   {"repeats", a.repeats},
                   {"repeat_below_s", a.repeat_below},
                   {"jobs", jobs},
@@ -700,6 +754,8 @@ int main(int argc, char** argv) {
   app.add_option("--time-limit", a.time_limit, "Seconds of planning per run end to end (0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--case-time-limit", a.case_limit_args,
+                 "CASE[/PLANNER]=S: this case's runs (of this planner) get S seconds instead (repeatable)");
   app.add_option("--repeats", a.repeats, "Runs per case and planner, of those that finish ok quickly")
       ->check(CLI::Range(1u, 1000u))
       ->capture_default_str();
@@ -722,6 +778,13 @@ int main(int argc, char** argv) {
   if (a.no_baseline && a.update_baseline) {
     std::cerr << "cellsat_bench: --no-baseline and --update-baseline contradict each other\n";
     return kBadInput;
+  }
+  for (const std::string& arg : a.case_limit_args) {
+    if (!parse_case_limit(arg, a.case_limits)) {
+      std::cerr << "cellsat_bench: --case-time-limit '" << arg
+                << "': expected CASE=SECONDS or CASE/PLANNER=SECONDS, seconds a number >= 0\n";
+      return kBadInput;
+    }
   }
   try {
     return bench(a);
