@@ -783,6 +783,54 @@ TEST(Path, CarryRoutePassesVerify) {
   EXPECT_EQ(r2.evaluations, 0u);
 }
 
+// Lazy crawls (RouteOptions::lazy_crawls, experimental): crawl edges are taken on trust and
+// only a route's own crawls are evaluated, when it reaches its goal. The property: lazy
+// crawl and carry routes pass the verifier and are continuous (each crawl evaluated from the
+// posture the one before really ended in, not the guess it was taken with), end where they
+// were sent, and the same input gives the same steps. Fewer evaluations is not a law: on the
+// L the crawls taken on trust fail often enough to cost more (24 against 20), on the block
+// fewer (8 against 9); both are printed.
+TEST(Path, LazyCrawlsRoutePassesVerify) {
+  for (const auto& cells : {block(3, 3), ell(4, 3)}) {
+    const Configuration body = make_body(cells);
+    RouteOptions lazy;
+    lazy.lazy_crawls = true;
+    std::size_t lazy_evals = 0, eager_evals = 0;
+    for (const Site& goal : {site("c20", Dir::pz), site("c20", Dir::nz), site("c00", Dir::ny), site("c02", Dir::px)}) {
+      MotionOracle o(body, {}, {}, 2), again(body, {}, {}, 2), eager(body, {}, {}, 2);
+      if (!o.free_site(goal)) continue;
+      const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+      const Route r = plan_crawl(o, s, {goal}, lazy);
+      ASSERT_TRUE(r) << to_string(goal) << ": " << r.reason;
+      ASSERT_FALSE(r.steps.empty());
+      EXPECT_TRUE(r.end.sites[1] == goal);
+      EXPECT_TRUE(verified(cells, s, r.steps)) << to_string(goal);
+      EXPECT_TRUE(continuous(body, s, r.steps)) << to_string(goal);
+      EXPECT_TRUE(same_steps(r.steps, plan_crawl(again, s, {goal}, lazy).steps));
+      const Route e = plan_crawl(eager, s, {goal});
+      ASSERT_TRUE(e) << e.reason;
+      lazy_evals += r.evaluations;
+      eager_evals += e.evaluations;
+    }
+    if (cells.size() == 9) {  // the 3 x 3 block: its corner c22 onto the middle
+      MotionOracle o(body, {}, {}, 3), eager(body, {}, {}, 3);
+      const DockedState s = start_state(o, site("c00", Dir::pz), site("c10", Dir::pz));
+      const Route r = plan_carry(o, s, "c22", {1, 1, 1}, Rotation{}, lazy);
+      ASSERT_TRUE(r) << r.reason;
+      EXPECT_EQ(r.steps.back().op, StepOp::carry);
+      EXPECT_EQ(r.steps.back().moved.at(0).at, (Vec3i{1, 1, 1}));
+      EXPECT_TRUE(verified(cells, s, r.steps));
+      EXPECT_TRUE(continuous(body, s, r.steps));
+      const Route e = plan_carry(eager, s, "c22", {1, 1, 1}, Rotation{});
+      ASSERT_TRUE(e) << e.reason;
+      lazy_evals += r.evaluations;
+      eager_evals += e.evaluations;
+    }
+    std::cout << "[ path     ] lazy crawls, " << cells.size() << " cells: " << lazy_evals
+              << " evaluations for the crawls and the carry; eager " << eager_evals << "\n";
+  }
+}
+
 // A search run with first_free evaluations (the planner's way) finds the same route as one
 // that measures every clearance, and reevaluate() with the freest pick turns each of its
 // steps into exactly the step the measuring oracle gives for that edge: same seed, same

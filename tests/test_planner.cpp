@@ -678,6 +678,24 @@ TEST(PlannerExamples, Sat28PaperPlansAndVerifies) {
 //   approach in greedy stages (Path.ShortHopsApproachTheCellInStages).
 // Some tasks need more than four times the default 3000 evaluations. (About 13 minutes in
 // Release; the longest test of the suite.)
+// Lazy crawls (RouteOptions::lazy_crawls, experimental, off by default) through the whole
+// paper planner on the 16-cell example: every route's crawls are evaluated only once the
+// route reaches its carry, from the postures the arm really ends in. The property: the plan
+// verifies. (Release only, about 5 s; 177 motions against 192 eager when measured.)
+TEST(PlannerExamples, Sat16PaperWithLazyCrawlsVerifies) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "about 5 s in Release; the path tests run lazy crawls in every build";
+#endif
+  PlanOptions o = paper_options();
+  o.route.lazy_crawls = true;
+  std::optional<Problem> p;
+  PlanResult r;
+  plan_example_verified("sat16", o, p, r);
+  if (HasFatalFailure()) return;
+  std::cout << "[ sat16    ] paper, lazy crawls: " << motion_counts(r.plan->stats) << "; " << r.evaluations
+            << " evaluations, planning " << r.plan->stats.time_ms.total << " ms\n";
+}
+
 TEST(PlannerExamples, Sat128PaperPlansAndVerifies) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "the 128-cell plan runs in the Release suite only";

@@ -287,6 +287,12 @@ struct RouteOptions {
   // (docs/path-planning.md, "Short hops").
   int crawl_weight = 1;
   int approach_crawl_weight = 2;
+  // Lazy crawls (experimental, off by default; docs/path-planning.md, "Lazy crawls"): a
+  // search takes a crawl edge on trust, with the docking posture nearest its start as the
+  // posture it arrives in, and evaluates the crawls of a route only when the route reaches
+  // its goal (a carry edge is popped, or a crawl search's goal site is reached). A crawl
+  // that fails then drops every state reached through it. max_expansions bounds the trust.
+  bool lazy_crawls = false;
   // plan_group_carry: a group carry that no single carry makes is flown through group parks
   // (the group set down on the way, translated), with max_transport_parks > 0.
   bool group_transport = true;

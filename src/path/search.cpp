@@ -19,12 +19,20 @@ namespace cellsat {
 
 namespace {
 
+// RouteOptions::lazy_crawls: states expanded on trust per motion evaluation charged.
+std::size_t kLazyExpansionsPerEvaluation = 8;
+
 struct Node {
   std::array<Site, 2> sites;
   std::array<std::optional<Joints>, 2> q;  // the posture in the frame of sites[e] (computed lazily)
   int g = 0;
   int parent = -1;
   std::optional<Step> step;  // the step from the parent
+  // RouteOptions::lazy_crawls: the crawl from the parent (its end parent_base_end the base,
+  // to sites[1]) is not evaluated yet and q[0] is a guess; dead once it failed.
+  bool trusted = false;
+  bool dead = false;
+  int parent_base_end = 0;
 };
 
 struct Edge {
@@ -160,6 +168,11 @@ class Search {
       ++popped_;
       if (opt_.stop && opt_.stop()) return done(PathFailure::stopped, "the search was asked to stop");
       if (e.final) {
+        if (opt_.lazy_crawls && !confirm(e.node)) {
+          if (budget_hit_) return done(PathFailure::budget, reason_);
+          if (stopped_) return done(PathFailure::stopped, "the search was asked to stop");
+          continue;
+        }
         const auto step = evaluate_carry(e);
         if (budget_hit_) return done(PathFailure::budget, reason_);
         if (!step) continue;
@@ -172,23 +185,39 @@ class Search {
       if (spent() - start_eval_ >= opt_.max_evaluations)
         return done(PathFailure::budget, "no route within " + std::to_string(opt_.max_evaluations) +
                                              " motion evaluations (" + std::to_string(expansions_) + " states expanded)");
+      if (opt_.lazy_crawls && dead_above(e.node)) continue;
       const Node& u = nodes_[static_cast<std::size_t>(e.node)];
       const auto start_q = posture(e.node, e.base_end);
       if (!start_q) continue;
       const Site base = u.sites[static_cast<std::size_t>(e.base_end)];
       const Site from = u.sites[static_cast<std::size_t>(1 - e.base_end)];
-      const StepOutcome& out = o_.crawl(base, from, e.to, *start_q);
-      if (!out) continue;
       Node v;
       v.sites = {base, e.to};
-      v.q[0] = out.end_joints();
       v.g = u.g + 1;
       v.parent = e.node;
-      v.step = *out.step;
+      if (opt_.lazy_crawls) {
+        // Taken on trust: the arm arrives, as a free crawl mostly does, in the docking
+        // posture nearest the one it leaves.
+        const auto guess = o_.docked_posture(base, e.to, *start_q);
+        if (!guess) continue;
+        v.q[0] = *guess;
+        v.trusted = true;
+        v.parent_base_end = e.base_end;
+      } else {
+        const StepOutcome& out = o_.crawl(base, from, e.to, *start_q);
+        if (!out) continue;
+        v.q[0] = out.end_joints();
+        v.step = *out.step;
+      }
       const auto k = key_of(v);
       if (!k || index_.count(*k)) continue;
       const bool goal = !carrying && at_goal(v.sites);
       const int id = add(std::move(v), *k);
+      if (goal && opt_.lazy_crawls && !confirm(id)) {
+        if (budget_hit_) return done(PathFailure::budget, reason_);
+        if (stopped_) return done(PathFailure::stopped, "the search was asked to stop");
+        continue;
+      }
       if (goal) {
         r.steps = path_to(id);
         r.end = DockedState{{r.steps.back().base, r.steps.back().to}, r.steps.back().joints.q.back()};
@@ -211,13 +240,19 @@ class Search {
   std::uint64_t seq_ = 0;
   std::size_t expansions_ = 0, popped_ = 0, start_eval_ = 0, start_hits_ = 0;
   bool budget_hit_ = false;
+  bool stopped_ = false;
   std::string reason_;
   std::vector<int> hops_;  // MotionOracle::hops_to(goals): a lower bound on crawls per site
   std::map<std::string, std::size_t> carry_fails_;  // (base, grip) -> carry edges whose motions all failed
 
   // Motion evaluations spent against the budget: a crawl refused because its dock failed
   // from another start counts as the evaluation it replaces, so budgets run as before.
-  std::size_t spent() const { return o_.stats().evaluations + o_.stats().dock_rejections; }
+  // With lazy crawls, every kLazyExpansionsPerEvaluation states expanded on trust count as one
+  // more: the budgets that bound a search's time (a transport's capped hops) still do.
+  std::size_t spent() const {
+    return o_.stats().evaluations + o_.stats().dock_rejections +
+           (opt_.lazy_crawls ? expansions_ / kLazyExpansionsPerEvaluation : 0);
+  }
   bool is_goal(const Site& s) const { return std::find(goals.begin(), goals.end(), s) != goals.end(); }
   bool at_goal(const std::array<Site, 2>& s) const { return is_goal(s[0]) || is_goal(s[1]); }
 
@@ -360,6 +395,54 @@ class Search {
     }
     if (evaluated) ++fails;
     return std::nullopt;
+  }
+
+  // Lazy crawls: whether node id or a state before it had a crawl that failed.
+  bool dead_above(int id) const {
+    for (int i = id; i >= 0; i = nodes_[static_cast<std::size_t>(i)].parent)
+      if (nodes_[static_cast<std::size_t>(i)].dead) return true;
+    return false;
+  }
+  // Lazy crawls: evaluates the crawls taken on trust on the way to node id, first to last,
+  // each from the posture the one before really ended in. False when one fails (its state
+  // is dead, and so is every state reached through it), or the budget or a stop ends it.
+  bool confirm(int id) {
+    std::vector<int> chain;
+    for (int i = id; i >= 0; i = nodes_[static_cast<std::size_t>(i)].parent) chain.push_back(i);
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const auto k = static_cast<std::size_t>(*it);
+      if (nodes_[k].dead) return false;
+      if (!nodes_[k].trusted) continue;
+      if (opt_.stop && opt_.stop()) {
+        stopped_ = true;
+        return false;
+      }
+      if (spent() - start_eval_ >= opt_.max_evaluations) {
+        budget_hit_ = true;
+        reason_ = "no route within " + std::to_string(opt_.max_evaluations) + " motion evaluations (" +
+                  std::to_string(expansions_) + " states expanded, lazy crawls)";
+        return false;
+      }
+      const int parent = nodes_[k].parent, pe = nodes_[k].parent_base_end;
+      const auto start_q = posture(parent, pe);
+      if (!start_q) {
+        nodes_[k].dead = true;
+        return false;
+      }
+      const Node& p = nodes_[static_cast<std::size_t>(parent)];
+      const Site base = p.sites[static_cast<std::size_t>(pe)], from = p.sites[static_cast<std::size_t>(1 - pe)];
+      const StepOutcome& out = o_.crawl(base, from, nodes_[k].sites[1], *start_q);
+      Node& n = nodes_[k];
+      if (!out) {
+        n.dead = true;
+        return false;
+      }
+      n.step = *out.step;
+      n.q[0] = out.end_joints();
+      n.q[1].reset();  // it was re-expressed from the guess
+      n.trusted = false;
+    }
+    return true;
   }
 
   std::vector<Step> path_to(int id) const {
