@@ -20,7 +20,7 @@ namespace cellsat {
 namespace {
 
 // RouteOptions::lazy_crawls: states expanded on trust per motion evaluation charged.
-std::size_t kLazyExpansionsPerEvaluation = 8;
+constexpr std::size_t kLazyExpansionsPerEvaluation = 8;
 
 struct Node {
   std::array<Site, 2> sites;
