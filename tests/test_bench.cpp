@@ -168,7 +168,8 @@ TEST_F(Bench, CaseTimeLimitAppliesToTheNamedRunsOnly) {
   // Without a planner the limit is the case's for every planner.
   const Outcome all = bench("--suite suite --json out.json --no-baseline --repeats 1 --case-time-limit plate4=1e-9");
   ASSERT_EQ(all.status, 0) << all.out << all.err;
-  for (const json& rec : read_json("out.json")["records"]) EXPECT_EQ(rec["status"], "time limit") << rec["planner"];
+  const json both = read_json("out.json");  // a named value: a range-for over a temporary's member dangles
+  for (const json& rec : both["records"]) EXPECT_EQ(rec["status"], "time limit") << rec["planner"];
 }
 
 TEST_F(Bench, BadArgumentsExit2) {
