@@ -607,15 +607,13 @@ int bench(const BenchArgs& a) {
     std::cerr << error << "\n";
     return kBadInput;
   }
-  // A case limit must name a case of the suite (and a planner, if it names one): a typo
-  // would otherwise leave the run at --time-limit without a word.
+  // A case limit must name a case of the suite: a typo would otherwise leave the run at
+  // --time-limit without a word. (Its planner, if any, is one: parse_case_limit took a
+  // slash before anything else as part of the case's name.)
   for (const auto& [key, seconds] : a.case_limits) {
-    const bool known = std::any_of(cases.begin(), cases.end(), [&](const Case& c) { return c.name == key.first; });
-    const auto names = cellsat::planner_names();
-    if (!known || (!key.second.empty() && std::find(names.begin(), names.end(), key.second) == names.end())) {
+    if (std::none_of(cases.begin(), cases.end(), [&](const Case& c) { return c.name == key.first; })) {
       std::cerr << "cellsat_bench: --case-time-limit " << key.first << (key.second.empty() ? "" : "/" + key.second)
-                << ": " << (known ? "no planner '" + key.second + "'" : "no case '" + key.first + "' in " + dir)
-                << "\n";
+                << ": no case '" << key.first << "' in " << dir << "\n";
       return kBadInput;
     }
   }

@@ -127,6 +127,11 @@ class Search {
       r.cache_hits = o_.stats().cache_hits - start_hits_;
       return r;
     };
+    // Lazy crawls: confirm() ran out of budget or was asked to stop.
+    const auto ended_confirming = [&] {
+      return budget_hit_ ? done(PathFailure::budget, reason_)
+                         : done(PathFailure::stopped, "the search was asked to stop");
+    };
     // The start state must be docked.
     const auto e0 = o_.end_position(start.sites[0]), e1 = o_.end_position(start.sites[1]);
     if (!e0 || !e1 || !o_.free_site(start.sites[0], *e1) || !o_.free_site(start.sites[1], *e0))
@@ -169,8 +174,7 @@ class Search {
       if (opt_.stop && opt_.stop()) return done(PathFailure::stopped, "the search was asked to stop");
       if (e.final) {
         if (opt_.lazy_crawls && !confirm(e.node)) {
-          if (budget_hit_) return done(PathFailure::budget, reason_);
-          if (stopped_) return done(PathFailure::stopped, "the search was asked to stop");
+          if (budget_hit_ || stopped_) return ended_confirming();
           continue;
         }
         const auto step = evaluate_carry(e);
@@ -214,8 +218,7 @@ class Search {
       const bool goal = !carrying && at_goal(v.sites);
       const int id = add(std::move(v), *k);
       if (goal && opt_.lazy_crawls && !confirm(id)) {
-        if (budget_hit_) return done(PathFailure::budget, reason_);
-        if (stopped_) return done(PathFailure::stopped, "the search was asked to stop");
+        if (budget_hit_ || stopped_) return ended_confirming();
         continue;
       }
       if (goal) {
