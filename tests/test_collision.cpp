@@ -15,6 +15,7 @@
 #include <set>
 #include <vector>
 
+#include "../src/collision/box_sat.hpp"  // internal, FCL-free: checked here against the textbook
 #include "cellsat/collision.hpp"
 #include "support/args.hpp"
 
@@ -63,6 +64,31 @@ bool obb_overlap(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Ei
     if (std::abs(d.dot(u)) > ra + rb) return false;
   }
   return true;
+}
+
+// The largest gap along the same 15 axes, normalized: positive when the boxes are apart.
+double obb_gap(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eigen::Isometry3d& b,
+               const Eigen::Vector3d& hb) {
+  const Eigen::Matrix3d A = a.linear(), B = b.linear();
+  const Eigen::Vector3d d = b.translation() - a.translation();
+  double gap = -INFINITY;
+  const auto along = [&](const Eigen::Vector3d& u) {
+    double ra = 0, rb = 0;
+    for (int i = 0; i < 3; ++i) {
+      ra += ha[i] * std::abs(A.col(i).dot(u));
+      rb += hb[i] * std::abs(B.col(i).dot(u));
+    }
+    gap = std::max(gap, std::abs(d.dot(u)) - ra - rb);
+  };
+  for (int i = 0; i < 3; ++i) {
+    along(A.col(i));
+    along(B.col(i));
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d c = A.col(i).cross(B.col(j));
+      if (c.norm() > 1e-9) along(c.normalized());
+    }
+  }
+  return gap;
 }
 
 // Distance between two axis-aligned boxes: exact, by the per-axis gaps.
@@ -166,6 +192,50 @@ TEST(Collision, BroadphaseMatchesPairwiseBruteForce) {
     }
   }
   EXPECT_GT(hits, cases);  // the queries do meet cells
+}
+
+// The sweep's box test (boxes_apart: the separating axes unnormalized, stopping at the
+// first that parts the boxes; the sweep's box-against-cell and link-against-link checks)
+// agrees with the textbook test above, which BroadphaseMatchesPairwiseBruteForce ties to
+// FCL, on seeded random pairs near contact, half of them in lattice orientations whose
+// parallel edges make cross products vanish; with a margin too (apart by more than it:
+// the distance queries skip such pairs).
+// Pairs within 1e-9 of the boundary are not judged: there either answer is right.
+TEST(Collision, BoxSeparationMatchesTheTextbookTest) {
+  std::mt19937_64 rng(test_args::seed(13));
+  const int cases = test_args::cases(kSanitized ? 20000 : 200000);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const auto rotation = [&](bool lattice) -> Eigen::Matrix3d {
+    if (lattice) return Rotation::from_index(std::uniform_int_distribution<int>(0, 23)(rng)).matrix();
+    return Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+  };
+  int apart = 0, meet = 0, judged = 0;
+  for (int k = 0; k < cases; ++k) {
+    Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), b = Eigen::Isometry3d::Identity();
+    a.linear() = rotation(k % 2 == 0);
+    b.linear() = rotation(k % 4 < 2);
+    a.translation() = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d ha(0.05 + 0.6 * std::abs(u(rng)), 0.05 + 0.6 * std::abs(u(rng)), 0.05 + std::abs(u(rng)));
+    const Eigen::Vector3d hb = k % 3 == 0 ? Eigen::Vector3d::Constant(kHalf)
+                                          : Eigen::Vector3d(0.05 + std::abs(u(rng)), 0.05 + 0.6 * std::abs(u(rng)),
+                                                            0.05 + 0.6 * std::abs(u(rng)));
+    // Along a random direction, at about the distance where the boxes begin to touch.
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    b.translation() = a.translation() + (0.6 * (ha.norm() + hb.norm()) + 0.5 * u(rng)) * dir;
+    const double margin = k % 5 == 0 ? 0.01 * std::abs(u(rng)) : k % 5 == 1 ? 0.5 * std::abs(u(rng)) : 0.0;
+    const double gap = obb_gap(a, ha, b, hb);
+    if (std::abs(gap - margin) <= 1e-9) continue;
+    ++judged;
+    const bool want = gap > margin;
+    EXPECT_EQ(boxes_apart(a, ha, b, hb, margin), want) << "case " << k << ": gap " << gap << ", margin " << margin;
+    EXPECT_EQ(boxes_apart(b, hb, a, ha, margin), want) << "case " << k << " (swapped)";
+    if (margin == 0) {
+      EXPECT_EQ(!want, obb_overlap(a, ha, b, hb)) << "case " << k;
+    }
+    (want ? apart : meet) += 1;
+  }
+  EXPECT_GT(apart, judged / 10);  // both outcomes are exercised
+  EXPECT_GT(meet, judged / 10);
 }
 
 // Distances against brute force: axis-aligned query boxes, whose distance to a cell is the

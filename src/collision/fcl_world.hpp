@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -20,6 +21,7 @@
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/distance.h>
 
+#include "box_sat.hpp"
 #include "cellsat/collision.hpp"
 
 namespace cellsat {
@@ -94,9 +96,31 @@ inline double mesh_box_gap(const FclObject* query, const FclObject* cell_obj) {
   const Eigen::Isometry3d mesh_box = cell_obj->getTransform() * Eigen::Translation3d(local.center());
   return box_gap(query->getTransform(), 0.5 * box.side, mesh_box, 0.5 * (local.max_ - local.min_));
 }
+// Whether two box objects meet: no separating axis parts them (boxes_apart; touching
+// counts, as in FCL's box-box test). Exact up to boxes_apart's epsilon, and several times
+// cheaper than fcl::collide, which builds a contact for every meeting pair.
+// Empty when either object is not a box.
+inline std::optional<bool> boxes_touch(const FclObject* a, const FclObject* b) {
+  if (a->getNodeType() != fcl::GEOM_BOX || b->getNodeType() != fcl::GEOM_BOX) return std::nullopt;
+  const auto& ba = static_cast<const fcl::Boxd&>(*a->collisionGeometry());
+  const auto& bb = static_cast<const fcl::Boxd&>(*b->collisionGeometry());
+  return !boxes_apart(a->getTransform(), 0.5 * ba.side, b->getTransform(), 0.5 * bb.side);
+}
+// Two box objects are farther apart than `best` (a separating axis parts them by more):
+// a distance query need not ask FCL for the pair. False when either is not a box.
+inline bool box_farther_than(const FclObject* a, const FclObject* b, double best) {
+  if (!std::isfinite(best) || a->getNodeType() != fcl::GEOM_BOX || b->getNodeType() != fcl::GEOM_BOX) return false;
+  const auto& ba = static_cast<const fcl::Boxd&>(*a->collisionGeometry());
+  const auto& bb = static_cast<const fcl::Boxd&>(*b->collisionGeometry());
+  return boxes_apart(a->getTransform(), 0.5 * ba.side, b->getTransform(), 0.5 * bb.side, best + 1e-9);
+}
 // The query box cannot meet the mesh (its bounding box is more than 1e-9 away).
 inline bool misses_mesh_box(const FclObject* query, const FclObject* cell_obj) {
-  return mesh_box_gap(query, cell_obj) > 1e-9;
+  if (cell_obj->getObjectType() != fcl::OT_BVH || query->getNodeType() != fcl::GEOM_BOX) return false;
+  const auto& box = static_cast<const fcl::Boxd&>(*query->collisionGeometry());
+  const fcl::AABBd& local = cell_obj->collisionGeometry()->aabb_local;
+  const Eigen::Isometry3d mesh_box = cell_obj->getTransform() * Eigen::Translation3d(local.center());
+  return boxes_apart(query->getTransform(), 0.5 * box.side, mesh_box, 0.5 * (local.max_ - local.min_), 1e-9);
 }
 // The mesh cannot be nearer to the query than `best`: its distance is at least the gap.
 inline bool mesh_farther_than(const FclObject* query, const FclObject* cell_obj, double best) {

@@ -623,8 +623,12 @@ class Sweeper {
     const WorldCell c = untag(cell_obj);
     if (c == d->skip[0] || c == d->skip[1]) return false;
     if (misses_mesh_box(query, cell_obj)) return false;
-    fcl::CollisionResultd r;
-    if (fcl::collide(query, cell_obj, d->request, r) == 0) return false;
+    if (const auto meet = boxes_touch(query, cell_obj)) {
+      if (!*meet) return false;
+    } else {
+      fcl::CollisionResultd r;
+      if (fcl::collide(query, cell_obj, d->request, r) == 0) return false;
+    }
     if (d->exact) {
       fcl::CollisionResultd re;
       if (fcl::collide(d->exact, cell_obj, d->request, re) == 0) {
@@ -689,16 +693,8 @@ class Sweeper {
     return clear;
   }
 
-  bool boxes_meet(const BoxPose& a, const BoxPose& b) {
-    box_a_->side = 2 * a.half;
-    box_a_->computeLocalAABB();
-    box_b_->side = 2 * b.half;
-    box_b_->computeLocalAABB();
-    obj_a_->setTransform(a.pose);
-    obj_b_->setTransform(b.pose);
-    fcl::CollisionResultd r;
-    return fcl::collide(obj_a_.get(), obj_b_.get(), collision_request(), r) > 0;
-  }
+  // Two boxes meet when no separating axis parts them (as in boxes_touch).
+  static bool boxes_meet(const BoxPose& a, const BoxPose& b) { return !boxes_apart(a.pose, a.half, b.pose, b.half); }
 
   // Body tr.body against link tr.frame, in that link's frame (which moves with joints up to
   // tr.frame, so only the later joints move the body there).
@@ -896,7 +892,7 @@ bool on_near(FclObject* a, FclObject* b, void* data, double& dist) {
   FclObject* cell_obj = untag(a) != kNoWorldCell ? a : b;
   FclObject* query = cell_obj == a ? b : a;
   const WorldCell c = untag(cell_obj);
-  if (c == d->skip || mesh_farther_than(query, cell_obj, d->best)) {
+  if (c == d->skip || mesh_farther_than(query, cell_obj, d->best) || box_farther_than(query, cell_obj, d->best)) {
     dist = d->best;
     return false;
   }
