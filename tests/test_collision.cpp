@@ -91,6 +91,32 @@ double obb_gap(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eige
   return gap;
 }
 
+// Whether some triangle of `mesh` keeps a part inside the box (pose `box` in the mesh's
+// frame, half extents h) when clipped to the box's six faces (Sutherland-Hodgman): an
+// independent proof of a contact.
+bool clipped_into_box(const Eigen::Isometry3d& box, const Eigen::Vector3d& h, const TriangleMesh& mesh) {
+  const Eigen::Matrix3d Rt = box.linear().transpose();
+  for (const auto& t : mesh.triangles) {
+    std::vector<Eigen::Vector3d> poly;
+    for (std::uint32_t i : t) poly.push_back(Rt * (mesh.vertices[i] - box.translation()));
+    for (int axis = 0; axis < 3 && !poly.empty(); ++axis)
+      for (double sign : {1.0, -1.0}) {
+        std::vector<Eigen::Vector3d> kept;
+        for (std::size_t i = 0; i < poly.size(); ++i) {
+          const Eigen::Vector3d& a = poly[i];
+          const Eigen::Vector3d& b = poly[(i + 1) % poly.size()];
+          const double da = h[axis] - sign * a[axis], db = h[axis] - sign * b[axis];  // >= 0 inside
+          if (da >= 0) kept.push_back(a);
+          if ((da >= 0) != (db >= 0)) kept.push_back(a + (da / (da - db)) * (b - a));
+        }
+        poly = std::move(kept);
+        if (poly.empty()) break;
+      }
+    if (!poly.empty()) return true;
+  }
+  return false;
+}
+
 // Distance between two axis-aligned boxes: exact, by the per-axis gaps.
 double aabb_distance(const Eigen::Vector3d& ca, const Eigen::Vector3d& ha, const Eigen::Vector3d& cb,
                      const Eigen::Vector3d& hb) {
@@ -236,6 +262,54 @@ TEST(Collision, BoxSeparationMatchesTheTextbookTest) {
   }
   EXPECT_GT(apart, judged / 10);  // both outcomes are exercised
   EXPECT_GT(meet, judged / 10);
+}
+
+// The sweep's box-against-mesh test (box_meets_triangles: each triangle against the box by
+// its 13 separating axes) against two others, over seeded random boxes around a cell with
+// each functional mesh (nozzle, antenna, panels) in random lattice orientations: clipping
+// the triangles to the box (some part left) agrees on every pair, and FCL (the cell's cube
+// or its mesh, CollisionWorld::cells_meeting_box) agrees with "the cube (the textbook test)
+// or the mesh" except where FCL misses a contact, at most one pair in a thousand (3 of
+// 300,000). A pair whose FCL answer flips when the box grows or shrinks by 1e-6 is at the
+// boundary, where either answer is right, and is not judged.
+TEST(Collision, BoxAgainstMeshMatchesFcl) {
+  std::mt19937_64 rng(test_args::seed(14));
+  const int cases = test_args::cases(kSanitized ? 2000 : 20000);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::vector<std::shared_ptr<const TriangleMesh>> meshes = {
+      std::make_shared<const TriangleMesh>(thruster_mesh()), std::make_shared<const TriangleMesh>(antenna_mesh()),
+      std::make_shared<const TriangleMesh>(solar_panel_mesh())};
+  int meet_mesh = 0, judged = 0, fcl_misses = 0;
+  for (int k = 0; k < cases; ++k) {
+    const TriangleMesh& mesh = *meshes[static_cast<std::size_t>(k % 3)];
+    const Rotation r = Rotation::from_index(std::uniform_int_distribution<int>(0, 23)(rng));
+    CollisionWorld world;
+    world.add_cell("m", {0, 0, 0}, r, meshes[static_cast<std::size_t>(k % 3)]);
+    Eigen::Isometry3d box = Eigen::Isometry3d::Identity();
+    box.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    box.translation() = 0.9 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d half(0.02 + 0.2 * std::abs(u(rng)), 0.02 + 0.2 * std::abs(u(rng)), 0.02 + 0.4 * std::abs(u(rng)));
+    const auto fcl_meets = [&](double scale) { return !world.cells_meeting_box(box, scale * half).empty(); };
+    const bool fcl = fcl_meets(1.0);
+    if (fcl_meets(1.0 + 1e-6) != fcl_meets(1.0 - 1e-6)) continue;
+    ++judged;
+    const Eigen::Isometry3d local = cell_pose({0, 0, 0}, r).inverse() * box;
+    const bool on_mesh = box_meets_triangles(local, half, mesh.vertices, mesh.triangles, mesh.triangles.size());
+    const bool on_cube = obb_overlap(box, half, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Constant(kHalf));
+    EXPECT_EQ(on_mesh, clipped_into_box(local, half, mesh)) << "case " << k << ": mesh " << k % 3;
+    if ((on_mesh || on_cube) != fcl) {
+      // FCL's BVH test misses a few boxes that cross a panel's plate (3 of 300,000 such
+      // pairs), which the clipping above confirms.
+      EXPECT_TRUE(on_mesh && !fcl)
+          << "case " << k << ": mesh " << k % 3 << ", on the mesh " << on_mesh << ", FCL " << fcl;
+      ++fcl_misses;
+    }
+    meet_mesh += on_mesh && !on_cube;
+  }
+  EXPECT_GT(meet_mesh, judged / 50);  // boxes that meet the mesh alone are exercised (3 % of them)
+  EXPECT_LT(fcl_misses, judged / 1000 + 1);
+  std::printf("[ campaign ] box against mesh: %d judged, %d meet the mesh alone, %d contacts FCL missed\n", judged,
+              meet_mesh, fcl_misses);
 }
 
 // Distances against brute force: axis-aligned query boxes, whose distance to a cell is the

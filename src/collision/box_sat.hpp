@@ -1,9 +1,10 @@
-// The separating-axis test of two oriented boxes, free of FCL so that tests can check it
+// The separating-axis tests of two oriented boxes and of a box against triangles, free of FCL so that tests can check it
 // against FCL and a textbook version (tests/test_collision.cpp).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include <Eigen/Geometry>
 
@@ -35,6 +36,53 @@ inline bool boxes_apart(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, c
       const double length = margin > 0 ? std::sqrt(std::max(0.0, 1.0 - R(i, j) * R(i, j))) : 0.0;
       if (along > ra + rb + margin * length) return true;
     }
+  }
+  return false;
+}
+
+// Whether the triangle (v0, v1, v2), in the frame of an axis-aligned box centred at the
+// origin with half extents h, meets the box: no separating axis among the box's 3 axes, the
+// triangle's normal and the 9 cross products of box axes and edges (Akenine-Möller's test).
+// Touching counts as meeting; a 1e-12 slack keeps vanishing cross products (an edge along a
+// box axis) from parting them by rounding.
+inline bool triangle_meets_box(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1, const Eigen::Vector3d& v2,
+                               const Eigen::Vector3d& h) {
+  constexpr double kSlack = 1e-12;
+  for (int i = 0; i < 3; ++i)
+    if (std::min({v0[i], v1[i], v2[i]}) > h[i] + kSlack || std::max({v0[i], v1[i], v2[i]}) < -h[i] - kSlack)
+      return false;
+  const Eigen::Vector3d e[3] = {v1 - v0, v2 - v1, v0 - v2};
+  const Eigen::Vector3d n = e[0].cross(e[1]);
+  if (std::abs(n.dot(v0)) > h.dot(n.cwiseAbs()) + kSlack) return false;
+  for (const Eigen::Vector3d& edge : e)
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d axis = Eigen::Vector3d::Unit(i).cross(edge);
+      const double p0 = axis.dot(v0), p1 = axis.dot(v1), p2 = axis.dot(v2);
+      const double r = h.dot(axis.cwiseAbs()) + kSlack;
+      if (std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r) return false;
+    }
+  return true;
+}
+
+// Whether an oriented box (pose `box` in the triangles' frame, half extents h) meets one of
+// the n triangles: tris[k][0..2] index vertices v[...]. A triangle whose bounding box misses
+// the box's is skipped before the full test. For FCL's BVH models and for TriangleMesh alike.
+template <class Vertices, class Triangles>
+bool box_meets_triangles(const Eigen::Isometry3d& box, const Eigen::Vector3d& h, const Vertices& v,
+                         const Triangles& tris, std::size_t n) {
+  const Eigen::Matrix3d Rt = box.linear().transpose();
+  const Eigen::Vector3d c = box.translation();
+  const Eigen::Vector3d ext = box.linear().cwiseAbs() * h;
+  const Eigen::Vector3d lo = c - ext, hi = c + ext;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d& a = v[tris[k][0]];
+    const Eigen::Vector3d& b = v[tris[k][1]];
+    const Eigen::Vector3d& d = v[tris[k][2]];
+    bool apart = false;
+    for (int i = 0; i < 3 && !apart; ++i)
+      apart = std::max({a[i], b[i], d[i]}) < lo[i] || std::min({a[i], b[i], d[i]}) > hi[i];
+    if (apart) continue;
+    if (triangle_meets_box(Rt * (a - c), Rt * (b - c), Rt * (d - c), h)) return true;
   }
   return false;
 }

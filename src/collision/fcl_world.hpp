@@ -106,6 +106,18 @@ inline std::optional<bool> boxes_touch(const FclObject* a, const FclObject* b) {
   const auto& bb = static_cast<const fcl::Boxd&>(*b->collisionGeometry());
   return !boxes_apart(a->getTransform(), 0.5 * ba.side, b->getTransform(), 0.5 * bb.side);
 }
+// Whether a box object meets a mesh object (a world cell's BVH model), by the triangle-box
+// test of each triangle in the mesh's frame (box_meets_triangles): exact, like FCL's, which
+// fits a bounding volume around the box by an eigen decomposition on every call. Empty when
+// the pair is not a box and a mesh.
+inline std::optional<bool> box_meets_mesh(const FclObject* query, const FclObject* cell_obj) {
+  if (cell_obj->getObjectType() != fcl::OT_BVH || query->getNodeType() != fcl::GEOM_BOX) return std::nullopt;
+  const auto& box = static_cast<const fcl::Boxd&>(*query->collisionGeometry());
+  const auto& mesh = static_cast<const FclMesh&>(*cell_obj->collisionGeometry());
+  const Eigen::Isometry3d local = cell_obj->getTransform().inverse() * query->getTransform();
+  return box_meets_triangles(local, 0.5 * box.side, mesh.vertices, mesh.tri_indices,
+                             static_cast<std::size_t>(mesh.num_tris));
+}
 // Two box objects are farther apart than `best` (a separating axis parts them by more):
 // a distance query need not ask FCL for the pair. False when either is not a box.
 inline bool box_farther_than(const FclObject* a, const FclObject* b, double best) {

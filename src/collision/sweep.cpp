@@ -625,6 +625,8 @@ class Sweeper {
     if (misses_mesh_box(query, cell_obj)) return false;
     if (const auto meet = boxes_touch(query, cell_obj)) {
       if (!*meet) return false;
+    } else if (const auto mesh_meet = box_meets_mesh(query, cell_obj)) {
+      if (!*mesh_meet) return false;
     } else {
       fcl::CollisionResultd r;
       if (fcl::collide(query, cell_obj, d->request, r) == 0) return false;
