@@ -52,49 +52,18 @@ inline WorldCell untag(const FclObject* o) {
   return v == 0 ? kNoWorldCell : static_cast<WorldCell>(v - 1);
 }
 
-// The largest gap between two oriented boxes (centres and axes `a`, `b`, half extents)
-// over the 15 separating axes: a lower bound of their distance (a projection on a unit
-// axis never lengthens a segment), positive when they are apart. Near-parallel edge pairs
-// (cross product below 1e-9) are skipped, which can only lower it.
-inline double box_gap(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eigen::Isometry3d& b,
-                      const Eigen::Vector3d& hb) {
-  const Eigen::Matrix3d A = a.linear(), B = b.linear();
-  const Eigen::Vector3d d = b.translation() - a.translation();
-  double gap = -std::numeric_limits<double>::infinity();
-  auto along = [&](const Eigen::Vector3d& u) {
-    double ra = 0, rb = 0;
-    for (int i = 0; i < 3; ++i) {
-      ra += ha[i] * std::abs(A.col(i).dot(u));
-      rb += hb[i] * std::abs(B.col(i).dot(u));
-    }
-    gap = std::max(gap, std::abs(d.dot(u)) - ra - rb);
-  };
-  for (int i = 0; i < 3; ++i) {
-    along(A.col(i));
-    along(B.col(i));
-  }
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      const Eigen::Vector3d c = A.col(i).cross(B.col(j));
-      const double n = c.norm();
-      if (n > 1e-9) along(c / n);
-    }
-  return gap;
-}
-
-// The gap between a box query and a world cell's functional mesh's local bounding box
-// (an oriented box in the cell's frame, which holds the whole mesh): a lower bound of the
-// query's distance to the mesh. -inf (no bound) when the query is not a box or the
-// candidate not a mesh. FCL's mesh tests (a BVH traversal with a GJK test per triangle)
-// cost several times a box test, and the broadphase only compares world-axis-aligned
-// boxes, which for a tilted link are much larger than the link.
-inline double mesh_box_gap(const FclObject* query, const FclObject* cell_obj) {
-  if (cell_obj->getObjectType() != fcl::OT_BVH || query->getNodeType() != fcl::GEOM_BOX)
-    return -std::numeric_limits<double>::infinity();
+// A box query and a world cell's functional mesh's local bounding box (an oriented box in
+// the cell's frame, which holds the whole mesh), as boxes_apart sees them: parted by more
+// than `margin`, the query is farther than that from the mesh. FCL's mesh tests cost
+// several times a box test, and the broadphase only compares world-axis-aligned boxes,
+// which for a tilted link are much larger than the link. False (no bound) when the query is
+// not a box or the candidate not a mesh.
+inline bool mesh_box_apart(const FclObject* query, const FclObject* cell_obj, double margin) {
+  if (cell_obj->getObjectType() != fcl::OT_BVH || query->getNodeType() != fcl::GEOM_BOX) return false;
   const auto& box = static_cast<const fcl::Boxd&>(*query->collisionGeometry());
   const fcl::AABBd& local = cell_obj->collisionGeometry()->aabb_local;
   const Eigen::Isometry3d mesh_box = cell_obj->getTransform() * Eigen::Translation3d(local.center());
-  return box_gap(query->getTransform(), 0.5 * box.side, mesh_box, 0.5 * (local.max_ - local.min_));
+  return boxes_apart(query->getTransform(), 0.5 * box.side, mesh_box, 0.5 * (local.max_ - local.min_), margin);
 }
 // Whether two box objects meet: no separating axis parts them (boxes_apart; touching
 // counts, as in FCL's box-box test). Exact up to boxes_apart's epsilon, and several times
@@ -128,15 +97,12 @@ inline bool box_farther_than(const FclObject* a, const FclObject* b, double best
 }
 // The query box cannot meet the mesh (its bounding box is more than 1e-9 away).
 inline bool misses_mesh_box(const FclObject* query, const FclObject* cell_obj) {
-  if (cell_obj->getObjectType() != fcl::OT_BVH || query->getNodeType() != fcl::GEOM_BOX) return false;
-  const auto& box = static_cast<const fcl::Boxd&>(*query->collisionGeometry());
-  const fcl::AABBd& local = cell_obj->collisionGeometry()->aabb_local;
-  const Eigen::Isometry3d mesh_box = cell_obj->getTransform() * Eigen::Translation3d(local.center());
-  return boxes_apart(query->getTransform(), 0.5 * box.side, mesh_box, 0.5 * (local.max_ - local.min_), 1e-9);
+  return mesh_box_apart(query, cell_obj, 1e-9);
 }
-// The mesh cannot be nearer to the query than `best`: its distance is at least the gap.
+// The mesh cannot be nearer to the query than `best`: a separating axis parts its bounding
+// box from the query by more.
 inline bool mesh_farther_than(const FclObject* query, const FclObject* cell_obj, double best) {
-  return mesh_box_gap(query, cell_obj) - 1e-9 >= best;
+  return std::isfinite(best) && mesh_box_apart(query, cell_obj, best + 1e-9);
 }
 
 struct CollisionWorld::Impl {
