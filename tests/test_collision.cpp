@@ -288,7 +288,8 @@ TEST(Collision, BoxAgainstMeshMatchesFcl) {
     Eigen::Isometry3d box = Eigen::Isometry3d::Identity();
     box.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
     box.translation() = 0.9 * Eigen::Vector3d(u(rng), u(rng), u(rng));
-    const Eigen::Vector3d half(0.02 + 0.2 * std::abs(u(rng)), 0.02 + 0.2 * std::abs(u(rng)), 0.02 + 0.4 * std::abs(u(rng)));
+    const Eigen::Vector3d half(0.02 + 0.2 * std::abs(u(rng)), 0.02 + 0.2 * std::abs(u(rng)),
+                               0.02 + 0.4 * std::abs(u(rng)));
     const auto fcl_meets = [&](double scale) { return !world.cells_meeting_box(box, scale * half).empty(); };
     const bool fcl = fcl_meets(1.0);
     if (fcl_meets(1.0 + 1e-6) != fcl_meets(1.0 - 1e-6)) continue;

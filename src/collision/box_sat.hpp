@@ -1,5 +1,6 @@
-// The separating-axis tests of two oriented boxes and of a box against triangles, free of FCL so that tests can check it
-// against FCL and a textbook version (tests/test_collision.cpp).
+// The separating-axis tests of two oriented boxes and of a box against triangles, free of
+// FCL so that the tests can check them against FCL and textbook versions
+// (tests/test_collision.cpp).
 #pragma once
 
 #include <algorithm>
@@ -10,12 +11,13 @@
 
 namespace cellsat {
 
-// Whether some separating axis parts two oriented boxes by more than `margin`: the largest gap over
-// the 15 axes > margin, decided without the gap's value. The 15 axes in the frame of `a` (Ericson,
-// Real-Time Collision Detection §4.4.1), the first that parts them ending the test; the
-// edge axes A_i × B_j are not normalized, so the margin is scaled by their length. A small
-// epsilon on |R| keeps near-parallel edge pairs, whose cross product vanishes, from parting
-// boxes by rounding: it can only keep boxes that are apart from being called so.
+// Whether some separating axis parts two oriented boxes by more than `margin`: the largest
+// gap over the 15 axes > margin, decided without the gap's value. The 15 axes in the frame
+// of `a` (Ericson, Real-Time Collision Detection §4.4.1), the first that parts them ending
+// the test; the edge axes A_i × B_j are not normalized, so the margin is scaled by their
+// length. A small epsilon on |R| keeps near-parallel edge pairs, whose cross product
+// vanishes, from parting boxes by rounding: it can only keep boxes that are apart from
+// being called so.
 inline bool boxes_apart(const Eigen::Isometry3d& a, const Eigen::Vector3d& ha, const Eigen::Isometry3d& b,
                         const Eigen::Vector3d& hb, double margin = 0.0) {
   const Eigen::Matrix3d At = a.linear().transpose();

@@ -195,9 +195,7 @@ class Sweeper {
       load_.push_back(std::move(l));
     }
     box_a_ = std::make_shared<fcl::Boxd>(1, 1, 1);
-    box_b_ = std::make_shared<fcl::Boxd>(1, 1, 1);
     obj_a_ = std::make_unique<FclObject>(box_a_);
-    obj_b_ = std::make_unique<FclObject>(box_b_);
     // Tracks: every body against the world, then the pairs of the arm that may meet.
     for (int k = 0; k < kLinks; ++k) tracks_.push_back(Track{k, -1, 0, k});
     for (std::size_t p = 0; p < motion.load.size(); ++p)
@@ -276,8 +274,8 @@ class Sweeper {
   std::vector<Load> load_;
   std::vector<Track> tracks_;
   Eigen::Vector3d cube_half_;
-  std::shared_ptr<fcl::Boxd> box_a_, box_b_;
-  std::unique_ptr<FclObject> obj_a_, obj_b_;
+  std::shared_ptr<fcl::Boxd> box_a_;
+  std::unique_ptr<FclObject> obj_a_;
   std::size_t checks_ = 0;
   Hit last_hit_;
   bool use_fixed_ = false, fixed_separate_ = false, fixed_dock_ = false;
