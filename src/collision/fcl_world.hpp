@@ -52,6 +52,10 @@ inline WorldCell untag(const FclObject* o) {
   return v == 0 ? kNoWorldCell : static_cast<WorldCell>(v - 1);
 }
 
+// The half extents of a box object (its geometry must be an fcl::Boxd).
+inline Eigen::Vector3d box_half(const FclObject* o) {
+  return 0.5 * static_cast<const fcl::Boxd&>(*o->collisionGeometry()).side;
+}
 // A box query and a world cell's functional mesh's local bounding box (an oriented box in
 // the cell's frame, which holds the whole mesh), as boxes_apart sees them: parted by more
 // than `margin`, the query is farther than that from the mesh. FCL's mesh tests cost
@@ -60,10 +64,9 @@ inline WorldCell untag(const FclObject* o) {
 // not a box or the candidate not a mesh.
 inline bool mesh_box_apart(const FclObject* query, const FclObject* cell_obj, double margin) {
   if (cell_obj->getObjectType() != fcl::OT_BVH || query->getNodeType() != fcl::GEOM_BOX) return false;
-  const auto& box = static_cast<const fcl::Boxd&>(*query->collisionGeometry());
   const fcl::AABBd& local = cell_obj->collisionGeometry()->aabb_local;
   const Eigen::Isometry3d mesh_box = cell_obj->getTransform() * Eigen::Translation3d(local.center());
-  return boxes_apart(query->getTransform(), 0.5 * box.side, mesh_box, 0.5 * (local.max_ - local.min_), margin);
+  return boxes_apart(query->getTransform(), box_half(query), mesh_box, 0.5 * (local.max_ - local.min_), margin);
 }
 // Whether two box objects meet: no separating axis parts them (boxes_apart; touching
 // counts, as in FCL's box-box test). Exact up to boxes_apart's epsilon, and several times
@@ -71,9 +74,7 @@ inline bool mesh_box_apart(const FclObject* query, const FclObject* cell_obj, do
 // Empty when either object is not a box.
 inline std::optional<bool> boxes_touch(const FclObject* a, const FclObject* b) {
   if (a->getNodeType() != fcl::GEOM_BOX || b->getNodeType() != fcl::GEOM_BOX) return std::nullopt;
-  const auto& ba = static_cast<const fcl::Boxd&>(*a->collisionGeometry());
-  const auto& bb = static_cast<const fcl::Boxd&>(*b->collisionGeometry());
-  return !boxes_apart(a->getTransform(), 0.5 * ba.side, b->getTransform(), 0.5 * bb.side);
+  return !boxes_apart(a->getTransform(), box_half(a), b->getTransform(), box_half(b));
 }
 // Whether a box object meets a mesh object (a world cell's BVH model), by the triangle-box
 // test of each triangle in the mesh's frame (box_meets_triangles): exact, like FCL's, which
@@ -81,19 +82,16 @@ inline std::optional<bool> boxes_touch(const FclObject* a, const FclObject* b) {
 // the pair is not a box and a mesh.
 inline std::optional<bool> box_meets_mesh(const FclObject* query, const FclObject* cell_obj) {
   if (cell_obj->getObjectType() != fcl::OT_BVH || query->getNodeType() != fcl::GEOM_BOX) return std::nullopt;
-  const auto& box = static_cast<const fcl::Boxd&>(*query->collisionGeometry());
   const auto& mesh = static_cast<const FclMesh&>(*cell_obj->collisionGeometry());
   const Eigen::Isometry3d local = cell_obj->getTransform().inverse() * query->getTransform();
-  return box_meets_triangles(local, 0.5 * box.side, mesh.vertices, mesh.tri_indices,
+  return box_meets_triangles(local, box_half(query), mesh.vertices, mesh.tri_indices,
                              static_cast<std::size_t>(mesh.num_tris));
 }
 // Two box objects are farther apart than `best` (a separating axis parts them by more):
 // a distance query need not ask FCL for the pair. False when either is not a box.
 inline bool box_farther_than(const FclObject* a, const FclObject* b, double best) {
   if (!std::isfinite(best) || a->getNodeType() != fcl::GEOM_BOX || b->getNodeType() != fcl::GEOM_BOX) return false;
-  const auto& ba = static_cast<const fcl::Boxd&>(*a->collisionGeometry());
-  const auto& bb = static_cast<const fcl::Boxd&>(*b->collisionGeometry());
-  return boxes_apart(a->getTransform(), 0.5 * ba.side, b->getTransform(), 0.5 * bb.side, best + 1e-9);
+  return boxes_apart(a->getTransform(), box_half(a), b->getTransform(), box_half(b), best + 1e-9);
 }
 // The query box cannot meet the mesh (its bounding box is more than 1e-9 away).
 inline bool misses_mesh_box(const FclObject* query, const FclObject* cell_obj) {
