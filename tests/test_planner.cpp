@@ -422,6 +422,18 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
   std::cout << "\n";
 }
 
+// Case `k` of GeneratedProblemsGetAVerifiedPlanOrAReason with --cells LO-HI: the same
+// draws from the same seed, so a failure the campaign prints can be planned alone.
+std::optional<Problem> campaign_case(std::size_t lo, std::size_t hi, int k) {
+  std::mt19937_64 rng(0x5eedca5eull);
+  std::optional<Problem> p;
+  for (int c = 0; c <= k; ++c) {
+    p = random_problems::random_problem(rng, lo + static_cast<std::size_t>(c) % (hi - lo + 1), c % 2 == 0);
+    if (!p || !random_problems::dock_arm(rng, *p)) p.reset();
+  }
+  return p;
+}
+
 // When no base can set a cell down because a body cell stands in the way of the dock lines
 // (PathFailure::no_landing), the failure names that cell, and the next plan moves it aside
 // first (an eviction), as for a cell met backing out. Before, the move was only avoided
@@ -435,12 +447,7 @@ TEST(Planner, ACellInTheWayOfALandingIsMovedAside) {
   GTEST_SKIP() << "a 16-cell end-to-end plan runs in the Release suite only";
 #endif
   constexpr int kCase = 17;
-  std::mt19937_64 rng(0x5eedca5eull);
-  std::optional<Problem> p;
-  for (int c = 0; c <= kCase; ++c) {
-    p = random_problems::random_problem(rng, 8 + static_cast<std::size_t>(c % 9), c % 2 == 0);
-    if (!p || !random_problems::dock_arm(rng, *p)) p.reset();
-  }
+  const std::optional<Problem> p = campaign_case(8, 16, kCase);
   ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
   PlanOptions po;
   po.planner = "direct";
@@ -472,6 +479,39 @@ TEST(Planner, ACellInTheWayOfALandingIsMovedAside) {
   EXPECT_NE(r.fallback.find("out of the way: 'c2' for 'c4'"), std::string::npos) << r.fallback;
   std::cout << "[ planner  ] case " << kCase << ": " << r.plan->stats.motions << " motions, " << named
             << " landing(s) refused with a cell in the way\n";
+}
+
+// A park whose onward search runs out must leave the next parks something to try
+// (RouteOptions::halve_after_park, which the planner's defaults set). Case 5 of the
+// campaign with --cells 17-32 (22 cells), planned by the paper's planner: its seventh task,
+// a melt carry of the thruster 'c3' to [4, 1, -1], parked it at [2, -1, -1], [4, -1, -1]
+// and [3, -1, -1], and the search on from the third park spent all that was left of the
+// task's 48,000 evaluations: no route, and no other park tried. Halved at each park, the
+// task routes (9457 evaluations) and the whole plan verifies; without halving it still
+// fails there. (Release suite only: two 22-cell plans, about 45 s.)
+TEST(Planner, AParkThatLeadsNowhereLeavesTheOtherParksBudget) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "two 22-cell end-to-end plans run in the Release suite only";
+#endif
+  constexpr int kCase = 5;
+  const std::optional<Problem> p = campaign_case(17, 32, kCase);
+  ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
+  PlanOptions po;
+  po.planner = "paper";
+  po.seed = kCase + 1;
+  ASSERT_TRUE(po.route.halve_after_park);
+  const PlanResult r = plan(*p, po);
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  const VerifyReport v = verify(*p, *r.plan);
+  EXPECT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  // The control: the whole rest of the budget after each park.
+  po.route.halve_after_park = false;
+  const PlanResult whole = plan(*p, po);
+  EXPECT_EQ(whole.status, PlanStatus::no_route) << whole.message;
+  EXPECT_NE(whole.message.find("'c3' from [0, -1, 1] to [4, 1, -1]"), std::string::npos) << whole.message;
+  std::cout << "[ planner  ] case " << kCase << " of 17-32 cells: " << r.plan->stats.motions
+            << " motions; with the whole rest after each park: " << whole.message.substr(0, 160) << "\n";
 }
 
 // End to end on the 16-cell example: task, path and joint planning with collision checks,

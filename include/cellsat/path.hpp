@@ -299,6 +299,13 @@ struct RouteOptions {
   // A carry to a park (or a transport's last hop) may use at most this many evaluations;
   // past that the next park is tried (backtracking).
   std::size_t hop_evaluations = 150;
+  // plan_carry's parks: the route on from a park may use at most half the evaluations left,
+  // so that a park from which the target proves hard leaves the next parks something to
+  // try (each level of parks halves again). Without it, the first park whose carry
+  // succeeds takes the whole rest of the budget, and when the search on from there runs
+  // out, the other parks are never tried (docs/path-planning.md, "Parking and
+  // regripping"). PlanOptions::route sets it for the paper's tasks, whose order is fixed.
+  bool halve_after_park = false;
   // A carry from one base and grip whose motions failed from this many arrival postures is
   // not tried from another (0: always tried; the default, since the arrival posture does
   // decide the carry often: 2 made sat28 lose three of its first seven tasks).

@@ -70,7 +70,8 @@ struct PlanOptions {
   // which the 16-cell example needs (its melt carries reach across the whole plate).
   // The paper's tasks, whose order is fixed, get twice the park positions, sixteen times the
   // evaluations, and short hops and group parks; the direct planner's tasks, which it puts
-  // off and re-plans, get neither transport (docs/path-planning.md, "Short hops").
+  // off and re-plans, get neither transport (docs/path-planning.md, "Short hops") nor
+  // halve_after_park, which the defaults set.
   // route.landing_filter set: every direct attempt uses it, and there is no second one.
   RouteOptions route = default_route();
   // The direct planner: a task put off after its search failed is tried again with at most
@@ -83,6 +84,7 @@ struct PlanOptions {
     RouteOptions r;
     r.max_parks = 3;
     r.max_evaluations = 3000;
+    r.halve_after_park = true;
     return r;
   }
 };

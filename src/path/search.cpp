@@ -1283,9 +1283,11 @@ Route carry_with_parks(MotionOracle& oracle, const DockedState& start, const std
       parked.add(std::move(c));
     }
     MotionOracle next(std::move(parked), oracle.arm(), oracle.joint_options(), oracle.seed(), oracle.shared_reach());
-    sub.max_evaluations = options.max_evaluations - total.evaluations;
+    const std::size_t left = options.max_evaluations - total.evaluations;
+    sub.max_evaluations = options.halve_after_park ? left / 2 : left;
     const Route leg2 = carry_with_parks(next, leg1.end, cell, at, orientation, sub, parks - 1, true);
     add_counts(total, leg2);
+    if (leg2.failure == PathFailure::budget && sub.max_evaluations < left) continue;  // its half spent: the next park
     if (leg2) {
       total.steps = leg1.steps;
       total.steps.insert(total.steps.end(), leg2.steps.begin(), leg2.steps.end());

@@ -362,7 +362,9 @@ class Planner {
   // Deferrable tasks fly neither short hops nor group parks (RouteOptions::short_hop_cells,
   // group_transport): with them the direct planner's first attempt kept a paper task plan it
   // would otherwise have re-planned, and generated case 13 of 12 cells took 350 motions
-  // instead of 198 (docs/path-planning.md, "Short hops").
+  // instead of 198 (docs/path-planning.md, "Short hops"). Nor do they halve their budget
+  // after a park (halve_after_park): a task put off is tried again anyway, and with it the
+  // direct plans changed both ways (sat16 72 -> 85 motions, sat28 160 -> 102).
   static constexpr std::size_t kFixedOrderParks = 2;
   static constexpr std::size_t kFixedOrderEvaluations = 16;
   // Free crawls a direct task's route must leave the arm (route_task).
@@ -523,6 +525,7 @@ class Planner {
       if (deferrable) {
         budget.short_hop_cells = 0;
         budget.group_transport = false;
+        budget.halve_after_park = false;
       } else {
         budget.park_candidates *= kFixedOrderParks;
         budget.max_evaluations *= kFixedOrderEvaluations;
