@@ -514,6 +514,33 @@ TEST(Planner, AParkThatLeadsNowhereLeavesTheOtherParksBudget) {
             << " motions; with the whole rest after each park: " << whole.message.substr(0, 160) << "\n";
 }
 
+// The direct planner's re-plans end when one would start from a body that an earlier one
+// of the same attempt started from: the tasks routed in between went round, and counting
+// them as progress only spends time before the fallback. Case 1 of the campaign with
+// --cells 17-32 (18 cells) goes round so: its re-plans used to go on to task 30 and the
+// plan took 346 motions; ended there, the paper's planner goes on from task 9 and the plan
+// takes 245. (Release suite only, about 15 s.)
+TEST(Planner, RePlansEndWhenTheBodyComesRound) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "an 18-cell end-to-end plan runs in the Release suite only";
+#endif
+  constexpr int kCase = 1;
+  const std::optional<Problem> p = campaign_case(17, 32, kCase);
+  ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
+  PlanOptions po;
+  po.planner = "direct";
+  po.seed = kCase + 1;
+  const PlanResult r = plan(*p, po);
+  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
+  const VerifyReport v = verify(*p, *r.plan);
+  EXPECT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  EXPECT_NE(r.fallback.find("the direct plan's task 9 "), std::string::npos) << r.fallback;
+  EXPECT_LT(r.plan->stats.motions, 346u) << r.fallback;
+  std::cout << "[ planner  ] case " << kCase << " of 17-32 cells: " << r.plan->stats.motions << " motions; "
+            << r.fallback.substr(0, 160) << "\n";
+}
+
 // End to end on the 16-cell example: task, path and joint planning with collision checks,
 // and the plan the verifier accepts. (Minutes in Release; skipped under the sanitizers.)
 TEST(PlannerExamples, Sat16PlansAndVerifies) {

@@ -188,8 +188,17 @@ class Planner {
       // When the direct tasks left have no route in any order (each refused or failed), the
       // direct task planner plans again from the body as it stands (its cells in place stay),
       // as long as each new plan gets some task routed.
+      // A re-plan from a body that an earlier re-plan of this attempt started from ends
+      // them: the tasks routed in between only went round (generated case 5 of 17-32 cells
+      // moved 'c1' to [0, -3, 1] and back eight times, each time counted as progress).
       std::size_t replans = 0;
+      std::vector<BodyState> replanned_from;
       while (going_on() && replans < kReplans) {
+        const auto same_body = [&](const BodyState& b) {
+          return b.at == at.state.at && b.orientation == at.state.orientation;
+        };
+        if (std::any_of(replanned_from.begin(), replanned_from.end(), same_body)) break;
+        replanned_from.push_back(at.state);
         const std::size_t before = r.tasks_done;
         // The new plan avoids the moves whose searches failed (from where their cells stand),
         // so it differs from the last one: another cell takes the target, or the cell is
@@ -266,6 +275,9 @@ class Planner {
     // A deadline or stop that comes after the last task was routed (the loop asks once more)
     // does not throw the finished plan away.
     const bool complete = r.tasks_done == r.tasks_total;
+    if (!complete && !stopped && !timed_out)
+      return failed(PlanStatus::internal, "planning ended after " + std::to_string(r.tasks_done) + " of " +
+                                              std::to_string(r.tasks_total) + " tasks without a reason");
     if ((stopped || timed_out) && !complete) {
       r.status = stopped ? PlanStatus::stopped : PlanStatus::time_limit;
       r.message = (stopped ? std::string("stopped") : "the time limit of " + seconds_text(opt_.time_limit_s) +
