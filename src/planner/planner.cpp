@@ -189,8 +189,9 @@ class Planner {
       // direct task planner plans again from the body as it stands (its cells in place stay),
       // as long as each new plan gets some task routed.
       // A re-plan from a body that an earlier re-plan of this attempt started from ends
-      // them: the tasks routed in between only went round (generated case 5 of 17-32 cells
-      // moved 'c1' to [0, -3, 1] and back eight times, each time counted as progress).
+      // them: the tasks routed in between only went round, yet counted as progress
+      // (generated case 1 of 17-32 cells re-planned on to task 30, and the plan took 346
+      // motions; ended at the first repeat, the paper's fallback went on from task 9: 245).
       std::size_t replans = 0;
       std::vector<BodyState> replanned_from;
       while (going_on() && replans < kReplans) {
