@@ -434,6 +434,20 @@ std::optional<Problem> campaign_case(std::size_t lo, std::size_t hi, int k) {
   return p;
 }
 
+// Plans `p` with `po` and checks that the plan verifies (a failure to plan fails the test
+// too); the result, for the caller's own checks.
+PlanResult plan_and_verify(const Problem& p, const PlanOptions& po) {
+  PlanResult r = plan(p, po);
+  if (!r) {
+    ADD_FAILURE() << to_string(r.status) << ": " << r.message;
+    return r;
+  }
+  const VerifyReport v = verify(p, *r.plan);
+  EXPECT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
+                 << v.violation->message;
+  return r;
+}
+
 // When no base can set a cell down because a body cell stands in the way of the dock lines
 // (PathFailure::no_landing), the failure names that cell, and the next plan moves it aside
 // first (an eviction), as for a cell met backing out. Before, the move was only avoided
@@ -455,11 +469,8 @@ TEST(Planner, ACellInTheWayOfALandingIsMovedAside) {
   po.time_limit_s = 120.0;
   std::vector<TaskProgress> heard;
   po.progress = [&](const TaskProgress& t) { heard.push_back(t); };
-  const PlanResult r = plan(*p, po);
-  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
-  const VerifyReport v = verify(*p, *r.plan);
-  EXPECT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
-                 << v.violation->message;
+  const PlanResult r = plan_and_verify(*p, po);
+  ASSERT_TRUE(r);
   std::size_t named = 0;
   for (std::size_t k = 0; k < heard.size(); ++k) {
     const std::string& why = heard[k].reason;
@@ -500,11 +511,8 @@ TEST(Planner, AParkThatLeadsNowhereLeavesTheOtherParksBudget) {
   po.planner = "paper";
   po.seed = kCase + 1;
   ASSERT_TRUE(po.route.halve_after_park);
-  const PlanResult r = plan(*p, po);
-  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
-  const VerifyReport v = verify(*p, *r.plan);
-  EXPECT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
-                 << v.violation->message;
+  const PlanResult r = plan_and_verify(*p, po);
+  ASSERT_TRUE(r);
   // The control: the whole rest of the budget after each park.
   po.route.halve_after_park = false;
   const PlanResult whole = plan(*p, po);
@@ -530,11 +538,8 @@ TEST(Planner, RePlansEndWhenTheBodyComesRound) {
   PlanOptions po;
   po.planner = "direct";
   po.seed = kCase + 1;
-  const PlanResult r = plan(*p, po);
-  ASSERT_TRUE(r) << to_string(r.status) << ": " << r.message;
-  const VerifyReport v = verify(*p, *r.plan);
-  EXPECT_TRUE(v) << to_string(v.violation->invariant) << " at step " << v.violation->step << ": "
-                 << v.violation->message;
+  const PlanResult r = plan_and_verify(*p, po);
+  ASSERT_TRUE(r);
   EXPECT_NE(r.fallback.find("the direct plan's task 9 "), std::string::npos) << r.fallback;
   EXPECT_LT(r.plan->stats.motions, 346u) << r.fallback;
   std::cout << "[ planner  ] case " << kCase << " of 17-32 cells: " << r.plan->stats.motions << " motions; "
