@@ -499,7 +499,7 @@ TEST(Planner, ACellInTheWayOfALandingIsMovedAside) {
 // and [3, -1, -1], and the search on from the third park spent all that was left of the
 // task's 48,000 evaluations: no route, and no other park tried. Halved at each park, the
 // task routes (9457 evaluations) and the whole plan verifies; without halving it still
-// fails there. (Release suite only: two 22-cell plans, about 45 s.)
+// fails there. (Release suite only: two 22-cell plans, 46-59 s.)
 TEST(Planner, AParkThatLeadsNowhereLeavesTheOtherParksBudget) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "two 22-cell end-to-end plans run in the Release suite only";
