@@ -546,6 +546,30 @@ TEST(Planner, RePlansEndWhenTheBodyComesRound) {
             << r.fallback.substr(0, 160) << "\n";
 }
 
+// The direct task planner's next move after a park is not the parked cell's: the park made
+// room for another cell, and the nearest move (from where the arm just set the cell down)
+// was most often the parked cell going straight back, which undid the park. Case 6 of
+// 17-32 cells parked and brought back 'c18', 'c21', 'c11' and others again and again
+// through re-plans: 263 motions. With the parked cell last it plans in 91 motions with one
+// re-plan and no paper fallback. (Release suite only, about 4 s.)
+TEST(Planner, AParkedCellGoesBackLast) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "a 23-cell end-to-end plan runs in the Release suite only";
+#endif
+  constexpr int kCase = 6;
+  const std::optional<Problem> p = campaign_case(17, 32, kCase);
+  ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
+  PlanOptions po;
+  po.planner = "direct";
+  po.seed = kCase + 1;
+  const PlanResult r = plan_and_verify(*p, po);
+  ASSERT_TRUE(r);
+  EXPECT_LT(r.plan->stats.motions, 263u) << r.fallback;
+  EXPECT_EQ(r.fallback.find("the paper's planner"), std::string::npos) << r.fallback;
+  std::cout << "[ planner  ] case " << kCase << " of 17-32 cells: " << r.plan->stats.motions << " motions; "
+            << r.fallback.substr(0, 160) << "\n";
+}
+
 // End to end on the 16-cell example: task, path and joint planning with collision checks,
 // and the plan the verifier accepts. (Minutes in Release; skipped under the sanitizers.)
 TEST(PlannerExamples, Sat16PlansAndVerifies) {

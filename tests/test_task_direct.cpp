@@ -98,6 +98,24 @@ std::string describe(const TaskPlan& plan) {
   return o.str();
 }
 
+// Parks undone at once: a park (a melt task) followed by the same cell's move straight
+// back to where the park took it from, turned only by its symmetry. The pair changes
+// nothing; the park was made to let another cell move first. The planner takes the parked
+// cell last, so this happens only when no other cell has a direct move (or through a swap).
+std::size_t parks_undone(const Problem& p, const TaskPlan& plan) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i + 1 < plan.tasks.size(); ++i) {
+    const Task& park = plan.tasks[i];
+    const Task& next = plan.tasks[i + 1];
+    if (park.phase != TaskPhase::melt || park.group() || next.group()) continue;
+    const TaskMove &there = park.moves[0], &back = next.moves[0];
+    if (back.cell == there.cell && back.to == there.from &&
+        p.initial.catalog().equivalent(p.initial.cell(there.cell).type, back.orientation, there.from_orientation))
+      ++n;
+  }
+  return n;
+}
+
 // Sum over tasks of the carry lengths (L1), and the longest.
 std::pair<std::int64_t, std::int64_t> carry_lengths(const TaskPlan& plan) {
   std::int64_t sum = 0, longest = 0;
@@ -389,8 +407,8 @@ TEST(TaskDirect, InvalidProblemIsReported) {
 // failure whose reason the test confirms. Prints the medians for docs/planners.md.
 TEST(TaskDirect, RandomProblemsGiveValidPlans) {
   std::mt19937_64 rng(test_args::seed(0xD1EC7));
-  // 220 cases take about 12 minutes in Release (stalled searches dominate): the suite runs
-  // 40 (6 under the sanitizers); docs/planners.md's figures are from `--cases 220`.
+  // 220 cases take about 20 s in Release (stalled searches dominate): the suite runs 40
+  // (6 under the sanitizers); docs/planners.md's figures are from `--cases 220`.
 #ifdef CELLSAT_SANITIZED
   const int cases = test_args::cases(6);
 #else
@@ -398,7 +416,7 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
 #endif
   int made = 0, direct = 0, fallback = 0, failed = 0, fixed_failed = 0;
   std::vector<double> ratio, paper_ratio, moved_share;
-  std::size_t tasks_sum = 0, paper_tasks_sum = 0, lb_sum = 0;
+  std::size_t tasks_sum = 0, paper_tasks_sum = 0, lb_sum = 0, undone_sum = 0;
   int paper_planned = 0;
   for (int k = 0; k < cases; ++k) {
     const std::size_t n = std::uniform_int_distribution<std::size_t>(8, 128)(rng);
@@ -445,6 +463,7 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
     }
     ++direct;
     EXPECT_LE(plan.stats.cells_moved, p.initial.size()) << "case " << k;
+    undone_sum += parks_undone(p, plan);
     tasks_sum += plan.stats.tasks;
     lb_sum += lb;
     moved_share.push_back(static_cast<double>(plan.stats.cells_moved) / static_cast<double>(p.initial.size()));
@@ -466,11 +485,13 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
   std::cout << std::fixed << std::setprecision(2) << "[random] " << made << " problems (8-128 cells): " << direct
             << " planned directly, " << fallback << " by the paper fallback, " << failed << " failed (" << fixed_failed
             << " fixed placements the fallback cannot meet); direct: "
-            << tasks_sum << " tasks for a lower bound of " << lb_sum << ", median tasks / lower bound "
+            << tasks_sum << " tasks for a lower bound of " << lb_sum << " (" << undone_sum
+            << " parks undone at once), median tasks / lower bound "
             << median(ratio) << ", median share of cells moved " << median(moved_share) << "; paper (" << paper_planned
             << " problems of <= 64 cells): median tasks / lower bound " << median(paper_ratio) << "\n";
   EXPECT_GE(made, cases * 9 / 10) << "most random problems must be generated";
-  // Measured (docs/planners.md): about 60 % plan directly; the rest through the fallback.
-  EXPECT_GE(direct, made / 2);
+  // Measured (docs/planners.md): 213 of 220 plan directly since the parked cell goes back
+  // last (173 before); the rest through the fallback.
+  EXPECT_GE(direct, made * 9 / 10);
   EXPECT_EQ(failed, fixed_failed);
 }

@@ -19,6 +19,7 @@
 //    the most direct moves valid.
 // 5. A step budget per placement; then the next placement; then the paper planner.
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -143,6 +144,17 @@ class Direct {
       target_at_[tpos_.back()] = e;
     }
     for (CellIndex i = 0; i < n; ++i) occ_[state_.at[i]] = i;
+    // For the bodies seen: each orientation of each type as the least index among those
+    // its symmetry makes equivalent, so a cell turned only by its symmetry is the same body.
+    const Catalog& catalog = p.initial.catalog();
+    class_of_.resize(catalog.size());
+    for (TypeIndex t = 0; t < catalog.size(); ++t)
+      for (const Rotation& a : Rotation::all()) {
+        int least = a.index();
+        for (const Rotation& b : Rotation::all())
+          if (catalog.equivalent(t, a, b)) least = std::min(least, b.index());
+        class_of_[t][static_cast<std::size_t>(a.index())] = least;
+      }
     // Pinned ids.
     pinned_to_.assign(n, kNoCell);
     for (CellIndex e = 0; e < p.expected.size(); ++e)
@@ -381,6 +393,12 @@ class Direct {
     last_ = q;
   }
 
+  // The cell the last task parked (a melt task), or kNoCell.
+  CellIndex parked_last() const {
+    if (tasks_.empty() || tasks_.back().phase != TaskPhase::melt) return kNoCell;
+    return tasks_.back().moves.front().cell;
+  }
+
   // (distance from the previous move's end, carry length, cell): smaller is better.
   using Score = std::tuple<std::int64_t, std::int64_t, CellIndex>;
   Score score(CellIndex c, Vec3i q) const { return {l1(state_.at[c] - last_), l1(q - state_.at[c]), c}; }
@@ -403,15 +421,17 @@ class Direct {
   }
 
   bool direct_move() {
-    std::optional<std::tuple<bool, bool, std::size_t, Score>> best;
+    std::optional<std::tuple<bool, bool, bool, std::size_t, Score>> best;
     CellIndex pick = kNoCell;
     const std::vector<CellIndex> by = filled_by();
     for (CellIndex c = 0; c < goal_.size(); ++c) {
       if (done(c)) continue;
       const CellIndex e = goal_[c];
       if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) continue;
-      const auto s = std::make_tuple(!freed(c), !grippable(c, tpos_[e], trot_[e]), lanes_closed(c, tpos_[e], by),
-                                     score(c, tpos_[e]));
+      // The cell the last task parked goes back last: the park made room for another
+      // move, and the nearest move (score) would undo it.
+      const auto s = std::make_tuple(c == parked_last(), !freed(c), !grippable(c, tpos_[e], trot_[e]),
+                                     lanes_closed(c, tpos_[e], by), score(c, tpos_[e]));
       if (!best || s < *best) {
         best = s;
         pick = c;
@@ -532,12 +552,14 @@ class Direct {
     return true;
   }
 
-  // A hash of the body (positions and orientations of every cell) after c goes to q in o.
+  // A hash of the body (positions and orientations of every cell, up to each type's
+  // symmetry) after c goes to q in o.
   std::uint64_t hash_after(CellIndex c, Vec3i q, const Rotation& o) const {
     std::uint64_t h = 0x9E3779B97F4A7C15ull;
     for (CellIndex d = 0; d < state_.at.size(); ++d) {
       const Vec3i x = d == c ? q : state_.at[d];
-      const int r = d == c ? o.index() : state_.orientation[d].index();
+      const int r = class_of_[p_.initial.cell(d).type][static_cast<std::size_t>(
+          (d == c ? o : state_.orientation[d]).index())];
       for (std::uint64_t v : {static_cast<std::uint64_t>(x.x), static_cast<std::uint64_t>(x.y),
                               static_cast<std::uint64_t>(x.z), static_cast<std::uint64_t>(r)}) {
         h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
@@ -562,7 +584,10 @@ class Direct {
     for (CellIndex d = 0; d < goal_.size(); ++d) {
       if (done(d)) continue;
       if (cut[d]) ++stuck;
-      if (d != c && valid(d, tpos_[goal_[d]], trot_[goal_[d]], cut) && !avoided(d, tpos_[goal_[d]])) ++count;
+      // The moves direct_move could make: not avoided, not onto a position kept empty.
+      if (d != c && valid(d, tpos_[goal_[d]], trot_[goal_[d]], cut) && !avoided(d, tpos_[goal_[d]]) &&
+          !reserved(tpos_[goal_[d]]))
+        ++count;
     }
     occ_.erase(q);
     occ_[s.at[c]] = c;
@@ -584,6 +609,7 @@ class Direct {
   std::vector<Task> tasks_;
   std::string diagnosis_;
   std::unordered_set<std::uint64_t> visited_;  // bodies passed through (hashes)
+  std::vector<std::array<int, 24>> class_of_;   // by type and orientation index: hash_after's class
   const std::vector<AvoidedMove>& avoid_;
   const std::vector<Eviction>& evict_;
 };
