@@ -546,13 +546,13 @@ TEST(Planner, RePlansEndWhenTheBodyComesRound) {
             << r.fallback.substr(0, 160) << "\n";
 }
 
-// The direct task planner's next move after a park is not the parked cell's: the park made
-// room for another cell, and the nearest move (from where the arm just set the cell down)
-// was most often the parked cell going straight back, which undid the park. Case 6 of
+// The direct task planner's next move after a park does not undo it: the park made room
+// for another cell, and the nearest move (from where the arm just set the cell down) was
+// most often the parked cell going straight back. Case 6 of
 // 17-32 cells parked and brought back 'c18', 'c21', 'c11' and others again and again
-// through re-plans: 263 motions. With the parked cell last it plans in 91 motions with one
+// through re-plans: 263 motions. With that move last it plans in 89 motions with one
 // re-plan and no paper fallback. (Release suite only, about 4 s.)
-TEST(Planner, AParkedCellGoesBackLast) {
+TEST(Planner, AParkIsNotUndoneAtOnce) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "a 23-cell end-to-end plan runs in the Release suite only";
 #endif

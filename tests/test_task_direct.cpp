@@ -100,8 +100,8 @@ std::string describe(const TaskPlan& plan) {
 
 // Parks undone at once: a park (a melt task) followed by the same cell's move straight
 // back to where the park took it from, turned only by its symmetry. The pair changes
-// nothing; the park was made to let another cell move first. The planner takes the parked
-// cell last, so this happens only when no other cell has a direct move (or through a swap).
+// nothing; the park was made to let another cell move first. The planner takes such a
+// move last, so this happens only when no other cell has a direct move (or through a swap).
 std::size_t parks_undone(const Problem& p, const TaskPlan& plan) {
   std::size_t n = 0;
   for (std::size_t i = 0; i + 1 < plan.tasks.size(); ++i) {
@@ -490,8 +490,8 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
             << median(ratio) << ", median share of cells moved " << median(moved_share) << "; paper (" << paper_planned
             << " problems of <= 64 cells): median tasks / lower bound " << median(paper_ratio) << "\n";
   EXPECT_GE(made, cases * 9 / 10) << "most random problems must be generated";
-  // Measured (docs/planners.md): 213 of 220 plan directly since the parked cell goes back
-  // last (173 before); the rest through the fallback.
+  // Measured (docs/planners.md): 213 of 220 plan directly since a move that undoes a park
+  // comes last (173 before); the rest through the fallback.
   EXPECT_GE(direct, made * 9 / 10);
   EXPECT_EQ(failed, fixed_failed);
 }

@@ -399,6 +399,14 @@ class Direct {
     return tasks_.back().moves.front().cell;
   }
 
+  // Whether c going to q in o would undo the last task, a park of c: back where it stood,
+  // turned only by its type's symmetry. The pair would change nothing.
+  bool undoes_park(CellIndex c, Vec3i q, const Rotation& o) const {
+    if (c != parked_last()) return false;
+    const TaskMove& park = tasks_.back().moves.front();
+    return q == park.from && p_.initial.catalog().equivalent(p_.initial.cell(c).type, o, park.from_orientation);
+  }
+
   // (distance from the previous move's end, carry length, cell): smaller is better.
   using Score = std::tuple<std::int64_t, std::int64_t, CellIndex>;
   Score score(CellIndex c, Vec3i q) const { return {l1(state_.at[c] - last_), l1(q - state_.at[c]), c}; }
@@ -428,9 +436,9 @@ class Direct {
       if (done(c)) continue;
       const CellIndex e = goal_[c];
       if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) continue;
-      // The cell the last task parked goes back last: the park made room for another
-      // move, and the nearest move (score) would undo it.
-      const auto s = std::make_tuple(c == parked_last(), !freed(c), !grippable(c, tpos_[e], trot_[e]),
+      // A move that undoes the last task's park comes last: the park made room for another
+      // move, and the nearest move (score) would most often be the parked cell going back.
+      const auto s = std::make_tuple(undoes_park(c, tpos_[e], trot_[e]), !freed(c), !grippable(c, tpos_[e], trot_[e]),
                                      lanes_closed(c, tpos_[e], by), score(c, tpos_[e]));
       if (!best || s < *best) {
         best = s;
