@@ -522,6 +522,64 @@ TEST(Planner, AParkThatLeadsNowhereLeavesTheOtherParksBudget) {
             << " motions; with the whole rest after each park: " << whole.message.substr(0, 160) << "\n";
 }
 
+// A failed search is not made again in the same body. The reports that follow a failure
+// with the same index (no task routed since, so the body and the arm are as they were)
+// belong to one attempt; once a task's search failed without being cut short at the small
+// budget (`retry_evaluations`), each later report of that task in them spends no
+// evaluation (its re-plans and retries meet the same search). Returns how many such
+// reports there were.
+std::size_t searches_not_repeated(const std::vector<TaskProgress>& reports, std::size_t retry_evaluations) {
+  std::size_t not_repeated = 0;
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    const TaskProgress& failed = reports[k];
+    if (failed.ok || failed.evaluations == 0 || failed.evaluations == retry_evaluations) continue;
+    for (std::size_t l = k + 1; l < reports.size() && reports[l].index == failed.index; ++l) {
+      if (reports[l].task != failed.task) continue;
+      EXPECT_EQ(reports[l].evaluations, 0u) << failed.task << " was searched again in the body it failed in";
+      EXPECT_FALSE(reports[l].ok) << failed.task;
+      ++not_repeated;
+    }
+  }
+  return not_repeated;
+}
+
+// Case k of the campaign with --cells LO-HI, planned by the direct planner (seed k + 1, no
+// time limit, so the plan is the same on every machine) and verified; its figures printed.
+// `not_repeated`: how many reports were of searches not made again (searches_not_repeated).
+PlanResult plan_direct_case(std::size_t lo, std::size_t hi, int k, std::size_t* not_repeated = nullptr) {
+  const std::optional<Problem> p = campaign_case(lo, hi, k);
+  if (!p) {
+    ADD_FAILURE() << "case " << k << " is not drawn as it was";
+    return {};
+  }
+  PlanOptions po;
+  po.planner = "direct";
+  po.seed = static_cast<std::uint64_t>(k) + 1;
+  std::vector<TaskProgress> reports;
+  po.progress = [&](const TaskProgress& t) { reports.push_back(t); };
+  PlanResult r = plan_and_verify(*p, po);
+  const std::size_t n = searches_not_repeated(reports, po.retry_evaluations);
+  if (not_repeated) *not_repeated = n;
+  if (r)
+    std::cout << "[ planner  ] case " << k << " of " << lo << "-" << hi << " cells: " << r.plan->stats.motions
+              << " motions; " << n << " searches not made again; " << r.fallback.substr(0, 160) << "\n";
+  return r;
+}
+
+// A search that failed is not made again while the body and the arm are as they were: the
+// re-plan and the retries meet it in the record of failed searches (route_tasks). Case 7
+// of the campaign's 8-16 cells has such a search; sat28 had one until its re-plan took
+// another placement (2026-12-21). (Release suite only, about 3 s.)
+TEST(Planner, AFailedSearchIsNotMadeAgainInTheSameBody) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "a 15-cell end-to-end plan runs in the Release suite only";
+#endif
+  std::size_t not_repeated = 0;
+  const PlanResult r = plan_direct_case(8, 16, 7, &not_repeated);
+  ASSERT_TRUE(r);
+  EXPECT_GT(not_repeated, 0u);
+}
+
 // The direct planner's re-plans end when one would start from a body that an earlier one
 // of the same attempt started from: the tasks routed in between went round, and counting
 // them as progress only spends time before the fallback. Case 1 of the campaign with
@@ -532,42 +590,27 @@ TEST(Planner, RePlansEndWhenTheBodyComesRound) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "an 18-cell end-to-end plan runs in the Release suite only";
 #endif
-  constexpr int kCase = 1;
-  const std::optional<Problem> p = campaign_case(17, 32, kCase);
-  ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
-  PlanOptions po;
-  po.planner = "direct";
-  po.seed = kCase + 1;
-  const PlanResult r = plan_and_verify(*p, po);
+  const PlanResult r = plan_direct_case(17, 32, 1);
   ASSERT_TRUE(r);
   EXPECT_NE(r.fallback.find("the direct plan's task 9 "), std::string::npos) << r.fallback;
   EXPECT_LT(r.plan->stats.motions, 346u) << r.fallback;
-  std::cout << "[ planner  ] case " << kCase << " of 17-32 cells: " << r.plan->stats.motions << " motions; "
-            << r.fallback.substr(0, 160) << "\n";
 }
 
 // The direct task planner's next move after a park does not undo it: the park made room
 // for another cell, and the nearest move (from where the arm just set the cell down) was
 // most often the parked cell going straight back. Case 6 of
 // 17-32 cells parked and brought back 'c18', 'c21', 'c11' and others again and again
-// through re-plans: 263 motions. With that move last it plans in 89 motions with one
-// re-plan and no paper fallback. (Release suite only, about 4 s.)
+// through re-plans: 263 motions. With that move last it planned in 89 motions with one
+// re-plan and no paper fallback; since the task plan of the placement with the fewest
+// tasks is kept (not the first that completes), in 137. (Release suite only, about 8 s.)
 TEST(Planner, AParkIsNotUndoneAtOnce) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "a 23-cell end-to-end plan runs in the Release suite only";
 #endif
-  constexpr int kCase = 6;
-  const std::optional<Problem> p = campaign_case(17, 32, kCase);
-  ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
-  PlanOptions po;
-  po.planner = "direct";
-  po.seed = kCase + 1;
-  const PlanResult r = plan_and_verify(*p, po);
+  const PlanResult r = plan_direct_case(17, 32, 6);
   ASSERT_TRUE(r);
   EXPECT_LT(r.plan->stats.motions, 263u) << r.fallback;
   EXPECT_EQ(r.fallback.find("the paper's planner"), std::string::npos) << r.fallback;
-  std::cout << "[ planner  ] case " << kCase << " of 17-32 cells: " << r.plan->stats.motions << " motions; "
-            << r.fallback.substr(0, 160) << "\n";
 }
 
 // End to end on the 16-cell example: task, path and joint planning with collision checks,
@@ -698,23 +741,8 @@ TEST(PlannerExamples, Sat28DirectPlansAndVerifies) {
   plan_example_verified("sat28", o, p, r);
   if (HasFatalFailure()) return;
   EXPECT_GE(r.plan->stats.carries + r.plan->stats.group_carries, r.plan->stats.lower_bound_carries);
-  // A failed search is not made again in the same body. The reports that follow a failure
-  // with the same index (no task routed since, so the body and the arm are as they were)
-  // belong to one attempt here (sat28 plans in the first); once a task's search failed
-  // without being cut short at the small budget, each later report of that task in them
-  // spends no evaluation (its re-plans and retries meet the same search).
-  std::size_t not_repeated = 0;
-  for (std::size_t k = 0; k < reports.size(); ++k) {
-    const TaskProgress& failed = reports[k];
-    if (failed.ok || failed.evaluations == 0 || failed.evaluations == o.retry_evaluations) continue;
-    for (std::size_t l = k + 1; l < reports.size() && reports[l].index == failed.index; ++l) {
-      if (reports[l].task != failed.task) continue;
-      EXPECT_EQ(reports[l].evaluations, 0u) << failed.task << " was searched again in the body it failed in";
-      EXPECT_FALSE(reports[l].ok) << failed.task;
-      ++not_repeated;
-    }
-  }
-  EXPECT_GT(not_repeated, 0u);
+  // A failed search is not made again in the same body (sat28 plans in the first attempt).
+  const std::size_t not_repeated = searches_not_repeated(reports, o.retry_evaluations);
   // The eviction: 'sol03' lands in place for good while 'sol02', which had been at
   // [3, 0, -1] before, is away from there (it comes back after: the verifier checked the
   // final body).

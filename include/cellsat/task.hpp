@@ -151,7 +151,7 @@ struct Eviction {
 };
 
 struct DirectPlannerOptions {
-  std::size_t placements_tried = 4;  // free placement: how many of the best placements to try
+  std::size_t placements_tried = 4;  // free placement: how many of the best placements to try (the fewest tasks wins)
   std::size_t max_steps = 0;         // tasks per placement before giving up; 0: 4 n + 16
   bool paper_fallback = true;        // when every placement stalls, plan with plan_tasks_paper
   // Moves never chosen: the assignment prefers other targets for these cells, and a cell

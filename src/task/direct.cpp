@@ -17,7 +17,8 @@
 //    takes another free target of its type (assignment swap); with none either, a park: some
 //    movable cell goes to a free non-target position next to the body, the park that makes
 //    the most direct moves valid.
-// 5. A step budget per placement; then the next placement; then the paper planner.
+// 5. A step budget per placement; every placement tried (placements_tried), and the plan
+//    with the fewest tasks kept; when none completes, the paper planner.
 #include <algorithm>
 #include <array>
 #include <cstdlib>
@@ -641,6 +642,8 @@ TaskResult plan_tasks_direct(const Problem& p, const DirectPlannerOptions& optio
       if (first_diagnosis.empty()) first_diagnosis = d.diagnosis();
       continue;
     }
+    // The fewest tasks of the placements tried; the first of them on a tie.
+    if (result.plan && result.plan->tasks.size() <= d.tasks().size()) continue;
     TaskPlan plan;
     plan.planner = "direct";
     plan.placement = pl;
@@ -653,8 +656,9 @@ TaskResult plan_tasks_direct(const Problem& p, const DirectPlannerOptions& optio
       return result;
     }
     result.plan = std::move(plan);
-    return result;
+    if (result.plan->tasks.size() <= lower) return result;  // no placement needs fewer
   }
+  if (result.plan) return result;
   const std::string why = "the direct planner found no valid move order within " + std::to_string(budget) +
                           " tasks under any of the placements it tried (under the first: " +
                           first_diagnosis + ")";
