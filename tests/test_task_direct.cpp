@@ -407,7 +407,7 @@ TEST(TaskDirect, InvalidProblemIsReported) {
 // failure whose reason the test confirms. Prints the medians for docs/planners.md.
 TEST(TaskDirect, RandomProblemsGiveValidPlans) {
   std::mt19937_64 rng(test_args::seed(0xD1EC7));
-  // 220 cases take about 75 s in Release (stalled searches dominate): the suite runs 40
+  // 220 cases take about 30 s in Release (stalled searches dominate): the suite runs 40
   // (6 under the sanitizers); docs/planners.md's figures are from `--cases 220`.
 #ifdef CELLSAT_SANITIZED
   const int cases = test_args::cases(6);

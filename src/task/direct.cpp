@@ -638,12 +638,14 @@ TaskResult plan_tasks_direct(const Problem& p, const DirectPlannerOptions& optio
   std::string first_diagnosis;
   for (const Placement& pl : candidate_placements(p, std::max<std::size_t>(options.placements_tried, 1))) {
     Direct d(p, pl, options);
-    if (!d.run(budget)) {
+    // The fewest tasks of the placements tried, the first of them on a tie: once a plan
+    // is kept (with more tasks than the lower bound, so at least one), a later run stops as
+    // soon as it cannot need fewer.
+    const std::size_t steps = result.plan ? std::min(budget, result.plan->tasks.size() - 1) : budget;
+    if (!d.run(steps)) {
       if (first_diagnosis.empty()) first_diagnosis = d.diagnosis();
       continue;
     }
-    // The fewest tasks of the placements tried; the first of them on a tie.
-    if (result.plan && result.plan->tasks.size() <= d.tasks().size()) continue;
     TaskPlan plan;
     plan.planner = "direct";
     plan.placement = pl;
