@@ -580,20 +580,25 @@ TEST(Planner, AFailedSearchIsNotMadeAgainInTheSameBody) {
   EXPECT_GT(not_repeated, 0u);
 }
 
-// The direct planner's re-plans end when one would start from a body that an earlier one
-// of the same attempt started from: the tasks routed in between went round, and counting
-// them as progress only spends time before the fallback. Case 1 of the campaign with
-// --cells 17-32 (18 cells) goes round so: its re-plans used to go on to task 30 and the
-// plan took 346 motions; ended there, the paper's planner goes on from task 9 and the plan
-// takes 245. (Release suite only, about 15 s.)
-TEST(Planner, RePlansEndWhenTheBodyComesRound) {
+// A direct re-plan that routes nothing goes on when its failures taught something (a move
+// to avoid, a cell to move aside), since the next plan differs; and a cell none of whose
+// interface faces is free gets a neighbour covering one moved aside. Case 9 of the
+// campaign with --cells 17-32 (26 cells) stalls at its second task. Its re-plan moved
+// 'c3' and 'c13' out of the way, to parks where no base could set them down, routed
+// nothing, and so ended the re-plans: the paper's planner then failed a grow carry ("no
+// route"). Now a park with no landing is avoided (another park serves as well), the
+// re-plans go on, and 'c15', covering 'c0', is moved aside: the direct planner plans it
+// without the paper's fallback. (Release suite only, about 20 s.)
+// A body met again with nothing learned still ends the re-plans; case 1 of 17-32 cells,
+// which that check once caught, now learns on every round (346 motions, docs/planners.md).
+TEST(Planner, ARePlanThatLearnsGoesOn) {
 #ifdef CELLSAT_SANITIZED
-  GTEST_SKIP() << "an 18-cell end-to-end plan runs in the Release suite only";
+  GTEST_SKIP() << "a 26-cell end-to-end plan runs in the Release suite only";
 #endif
-  const PlanResult r = plan_direct_case(17, 32, 1);
+  const PlanResult r = plan_direct_case(17, 32, 9);
   ASSERT_TRUE(r);
-  EXPECT_NE(r.fallback.find("the direct plan's task 9 "), std::string::npos) << r.fallback;
-  EXPECT_LT(r.plan->stats.motions, 346u) << r.fallback;
+  EXPECT_EQ(r.fallback.find("the paper's planner"), std::string::npos) << r.fallback;
+  EXPECT_NE(r.fallback.find("'c15' for 'c0'"), std::string::npos) << r.fallback;
 }
 
 // The direct task planner's next move after a park does not undo it: the park made room

@@ -15,6 +15,7 @@
 #include <new>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -187,20 +188,28 @@ class Planner {
       failure = route_tasks(tp, at, out, r, direct);
       // When the direct tasks left have no route in any order (each refused or failed), the
       // direct task planner plans again from the body as it stands (its cells in place stay),
-      // as long as each new plan gets some task routed.
-      // A re-plan from a body that an earlier re-plan of this attempt started from ends
-      // them: the tasks routed in between only went round, yet counted as progress
-      // (generated case 1 of 17-32 cells re-planned on to task 30, and the plan took 346
-      // motions; ended at the first repeat, the paper's fallback went on from task 9: 245).
+      // as long as each new plan gets some task routed or its failures teach something.
+      // A re-plan from a body that an earlier re-plan of this attempt started from, with
+      // nothing learned since, ends them: the next plan would be the same one. (Learned: a
+      // move to avoid, a cell to move aside. The task planner is deterministic and what is
+      // known only grows, so the sizes tell.) With something learned the plan differs, so a
+      // re-plan that routes nothing but learns goes on too: case 9 of 17-32 cells moved a
+      // cell aside to parks where no base could set it down, and its attempt ended after 1
+      // task; now it plans without the fallback. Ending at any body met again instead took
+      // case 1 of 17-32 cells from 346 motions to 245, but case 10 from 229 to 479 and the
+      // 8-16-cell campaign from 2781 to 2883 (docs/planners.md).
       std::size_t replans = 0;
-      std::vector<BodyState> replanned_from;
+      std::vector<std::tuple<BodyState, std::size_t, std::size_t>> replanned_from;
       while (going_on() && replans < kReplans) {
-        const auto same_body = [&](const BodyState& b) {
-          return b.at == at.state.at && b.orientation == at.state.orientation;
+        const auto met = [&](const std::tuple<BodyState, std::size_t, std::size_t>& s) {
+          const BodyState& b = std::get<0>(s);
+          return b.at == at.state.at && b.orientation == at.state.orientation &&
+                 std::get<1>(s) == unroutable_.size() && std::get<2>(s) == evictions_.size();
         };
-        if (std::any_of(replanned_from.begin(), replanned_from.end(), same_body)) break;
-        replanned_from.push_back(at.state);
+        if (std::any_of(replanned_from.begin(), replanned_from.end(), met)) break;
+        replanned_from.emplace_back(at.state, unroutable_.size(), evictions_.size());
         const std::size_t before = r.tasks_done;
+        const std::size_t known_before = unroutable_.size() + evictions_.size();
         // The new plan avoids the moves whose searches failed (from where their cells stand),
         // so it differs from the last one: another cell takes the target, or the cell is
         // parked first and comes from elsewhere. The paper's fallback runs below, not here.
@@ -215,7 +224,7 @@ class Planner {
         r.tasks_total = r.tasks_done + again.plan->tasks.size();
         out.placement = again.plan->placement;
         failure = route_tasks(*again.plan, at, out, r, true);
-        if (r.tasks_done == before) break;
+        if (r.tasks_done == before && unroutable_.size() + evictions_.size() == known_before) break;
       }
       if (!failure) {
         std::string how;
@@ -314,8 +323,10 @@ class Planner {
     std::size_t evaluations = 0;
     PathFailure failure = PathFailure::none;
     // The cell in the way: the one most of its failed carries met backing out, or, when no
-    // base could set the cell down (no_landing), the one its dock lines met most.
+    // base could set the cell down (no_landing), the one its dock lines met most, or, when
+    // the cell has no free grip face (no_grip), a cell covering one of its interface faces.
     CellIndex stuck_on = kNoCell;
+    bool no_grip = false;
     std::string why;               // when it failed: the reason (the failure's message after "<task>: ")
   };
   RouteOutcome last_route_;
@@ -457,12 +468,17 @@ class Planner {
           if (!task.group()) evict_or_avoid(task.moves[0], at.state);
           if (++deferred[j] > kDeferrals) return f;
           quick[j] = retry_budget < full_budget;
-        } else if (last_route_.failure == PathFailure::no_landing && !task.group()) {
+        } else if ((last_route_.failure == PathFailure::no_landing || last_route_.no_grip) && !task.group()) {
           // No base can set the cell down there while the body stands as it is: it waits
           // (another task may clear the way), and the next plan moves the cell most in the
           // way of its dock lines aside; when there is none, or that was tried, a re-plan
-          // avoids the move from here.
-          evict_or_avoid(task.moves[0], at.state);
+          // avoids the move from here. A park is avoided at once: another park position
+          // serves as well, where moving a cell aside for a park is a move more (case 9 of
+          // 17-32 cells parked 'c3' where 'c11' met every dock line, then ended).
+          if (task.phase == TaskPhase::melt)
+            avoid(task.moves[0], at.state);
+          else
+            evict_or_avoid(task.moves[0], at.state);
         }
         if (!put_off) put_off = f;
         for (const TaskMove& m : task.moves) waiting[m.cell] = true;
@@ -557,7 +573,7 @@ class Planner {
         route = plan_carry(oracle, at.docked, p_.initial.cell(held.cell).id, held.to, held.orientation, budget);
       }
       r.evaluations += route.evaluations;
-      last_route_ = RouteOutcome{route.evaluations, route.failure, kNoCell, {}};
+      last_route_ = RouteOutcome{route.evaluations, route.failure, kNoCell, false, {}};
       std::size_t stuck_on_count = 0;
       const bool landing = route.failure == PathFailure::no_landing;
       for (const auto& [id, n] : landing ? oracle.landings_met() : oracle.carries_stuck_on())
@@ -587,10 +603,34 @@ class Planner {
         f.message = task_text(p_, task, i) + ": " + why;
         return f;
       };
+      if (!route && !task.group() && route.evaluations == 0) {
+        // Every interface face of the cell is covered: the arm cannot take hold of it, now
+        // or after whatever refused the task first (its landing, the body without it). The
+        // first neighbour on one whose removal keeps the body whole is the cell in the way,
+        // moved aside by the next plan. Case 7 of 17-32 cells stalled three tasks from the
+        // end so, its re-plans parking cells elsewhere; case 9 plans with such evictions.
+        const Configuration& body = oracle.body();
+        const CellIndex x = body.find(p_.initial.cell(held.cell).id);
+        bool grip = false;
+        for (Dir d : kDirs) grip = grip || oracle.free_site(Site{body.cell(x).id, d});
+        if (!grip) {
+          last_route_.no_grip = true;
+          const std::vector<CellIndex> cut = body.articulation_points();
+          for (Dir d : kDirs) {
+            if (!body.has_interface(x, d)) continue;
+            const CellIndex y = body.at(front_of(body, x, d));
+            if (y == kNoCell || std::find(cut.begin(), cut.end(), y) != cut.end()) continue;
+            last_route_.stuck_on = p_.initial.find(body.cell(y).id);
+            break;
+          }
+        }
+      }
       if (!route) {
         // Name the cell in the way, when the carries could not even leave.
         std::string why = route.reason;
-        if (last_route_.stuck_on != kNoCell)
+        if (last_route_.no_grip && last_route_.stuck_on != kNoCell)
+          why += "; none of its interface faces is free ('" + p_.initial.cell(last_route_.stuck_on).id + "' covers one)";
+        if (last_route_.stuck_on != kNoCell && !last_route_.no_grip)
           why += (landing ? "; " + std::to_string(stuck_on_count) + " of the dock lines met '"
                           : "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '") +
                  p_.initial.cell(last_route_.stuck_on).id + "'";
