@@ -452,44 +452,64 @@ PlanResult plan_and_verify(const Problem& p, const PlanOptions& po) {
 // (PathFailure::no_landing), the failure names that cell, and the next plan moves it aside
 // first (an eviction), as for a cell met backing out. Before, the move was only avoided
 // from where its cell stood, and the re-plans moved the blocked cell about instead. Case
-// 17 of the generated problems above (16 cells) meets this at its ninth task: 'c4' cannot
-// be set down, 320 of the dock lines meet 'c2'; the re-plan's eviction of 'c2' is named in
-// PlanResult::fallback. (Measured: 79 motions with the eviction, 135 without; Release
-// suite only, about 12 s.)
+// 47 of the generated problems above (10 cells) meets this at its sixth task: 'c6' cannot
+// be set down, the dock lines meet 'c5', and the re-plan's eviction of 'c5' is named in
+// PlanResult::fallback. A park refused so is avoided instead (another park position serves
+// as well; since 2026-12-22): case 17 (16 cells) meets it at its ninth task, parking 'c4'
+// where the dock lines meet 'c2', and no later plan tries that park again. (Release suite
+// only, about 6 s.)
 TEST(Planner, ACellInTheWayOfALandingIsMovedAside) {
 #ifdef CELLSAT_SANITIZED
   GTEST_SKIP() << "a 16-cell end-to-end plan runs in the Release suite only";
 #endif
-  constexpr int kCase = 17;
-  const std::optional<Problem> p = campaign_case(8, 16, kCase);
-  ASSERT_TRUE(p) << "case " << kCase << " is not drawn as it was";
-  PlanOptions po;
-  po.planner = "direct";
-  po.seed = kCase + 1;
-  po.time_limit_s = 120.0;
-  std::vector<TaskProgress> heard;
-  po.progress = [&](const TaskProgress& t) { heard.push_back(t); };
-  const PlanResult r = plan_and_verify(*p, po);
-  ASSERT_TRUE(r);
-  std::size_t named = 0;
-  for (std::size_t k = 0; k < heard.size(); ++k) {
-    const std::string& why = heard[k].reason;
-    const std::string mark = " of the dock lines met '";
-    const auto at = why.find(mark);
-    if (heard[k].ok || at == std::string::npos || why.find("not searched again") != std::string::npos) continue;
-    ++named;
-    const std::string in_the_way = why.substr(at + mark.size(), why.find('\'', at + mark.size()) - at - mark.size());
-    // The next task that routes is the cell in the way, stepping aside.
-    const auto next = std::find_if(heard.begin() + static_cast<std::ptrdiff_t>(k) + 1, heard.end(),
-                                   [](const TaskProgress& t) { return t.ok; });
-    ASSERT_NE(next, heard.end());
-    EXPECT_NE(next->task.find("'" + in_the_way + "' from"), std::string::npos)
-        << heard[k].task << ": " << why << "; next routed: " << next->task;
+  const auto run = [](int k, std::vector<TaskProgress>& heard) {
+    const std::optional<Problem> p = campaign_case(8, 16, k);
+    if (!p) {
+      ADD_FAILURE() << "case " << k << " is not drawn as it was";
+      return PlanResult{};
+    }
+    PlanOptions po;
+    po.planner = "direct";
+    po.seed = static_cast<std::uint64_t>(k) + 1;
+    po.time_limit_s = 120.0;
+    po.progress = [&](const TaskProgress& t) { heard.push_back(t); };
+    return plan_and_verify(*p, po);
+  };
+  // The task's text without its index ("task 9 (melt, ...)" -> "(melt, ...)").
+  const auto move_of = [](const TaskProgress& t) { return t.task.substr(t.task.find('(')); };
+  const std::string mark = " of the dock lines met '";
+  {
+    std::vector<TaskProgress> heard;
+    const PlanResult r = run(47, heard);
+    ASSERT_TRUE(r);
+    const bool refused = std::any_of(heard.begin(), heard.end(), [&](const TaskProgress& t) {
+      return !t.ok && t.task.find("(grow, 'c6'") != std::string::npos && t.reason.find(mark + "c5'") != std::string::npos;
+    });
+    EXPECT_TRUE(refused) << "case 47's landing of 'c6' was not refused with 'c5' in its way";
+    EXPECT_NE(r.fallback.find("out of the way: 'c5' for 'c6'"), std::string::npos) << r.fallback;
   }
-  EXPECT_GT(named, 0u) << "no landing was refused with a cell in its way";
-  EXPECT_NE(r.fallback.find("out of the way: 'c2' for 'c4'"), std::string::npos) << r.fallback;
-  std::cout << "[ planner  ] case " << kCase << ": " << r.plan->stats.motions << " motions, " << named
-            << " landing(s) refused with a cell in the way\n";
+  {
+    std::vector<TaskProgress> heard;
+    const PlanResult r = run(17, heard);
+    ASSERT_TRUE(r);
+    std::size_t parks_refused = 0;
+    for (std::size_t k = 0; k < heard.size(); ++k) {
+      const TaskProgress& t = heard[k];
+      if (t.ok || t.task.find("(melt,") == std::string::npos || t.reason.find(mark) == std::string::npos ||
+          t.reason.find("not searched again") != std::string::npos)
+        continue;
+      ++parks_refused;
+      // Within the same plan the put-off task is reported again from the record of failed
+      // searches; a later plan does not make the park at all.
+      for (std::size_t l = k + 1; l < heard.size(); ++l) {
+        if (heard[l].reason.find("not searched again") != std::string::npos) continue;
+        EXPECT_NE(move_of(heard[l]), move_of(t)) << "the park " << move_of(t) << " was tried again: " << heard[l].reason;
+      }
+    }
+    EXPECT_GT(parks_refused, 0u) << "case 17 refused no park with a cell in the way";
+    std::cout << "[ planner  ] case 17: " << r.plan->stats.motions << " motions, " << parks_refused
+              << " park(s) refused with a cell in the way\n";
+  }
 }
 
 // A park whose onward search runs out must leave the next parks something to try
