@@ -469,13 +469,14 @@ class Planner {
           if (++deferred[j] > kDeferrals) return f;
           quick[j] = retry_budget < full_budget;
         } else if ((last_route_.failure == PathFailure::no_landing || last_route_.no_grip) && !task.group()) {
-          // No base can set the cell down there while the body stands as it is: it waits
-          // (another task may clear the way), and the next plan moves the cell most in the
-          // way of its dock lines aside; when there is none, or that was tried, a re-plan
-          // avoids the move from here. A park is avoided at once: another park position
+          // No base can set the cell down there while the body stands as it is, or the arm
+          // cannot take hold of the cell: it waits (another task may clear the way), and the
+          // next plan moves the cell most in the way of its dock lines aside, or the one
+          // covering its face; when there is none, or that was tried, a re-plan avoids the
+          // move from here. A park with no landing is avoided at once: another park position
           // serves as well, where moving a cell aside for a park is a move more (case 9 of
           // 17-32 cells parked 'c3' where 'c11' met every dock line, then ended).
-          if (task.phase == TaskPhase::melt)
+          if (task.phase == TaskPhase::melt && !last_route_.no_grip)
             avoid(task.moves[0], at.state);
           else
             evict_or_avoid(task.moves[0], at.state);
