@@ -15,7 +15,6 @@
 #include <new>
 #include <sstream>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -198,18 +197,20 @@ class Planner {
       // task; now it plans without the fallback. Ending at any body met again instead took
       // case 1 of 17-32 cells from 346 motions to 245, but case 10 from 229 to 479 and the
       // 8-16-cell campaign from 2781 to 2883 (docs/planners.md).
+      struct ReplanStart {
+        BodyState body;
+        std::size_t known;  // moves avoided and evictions, when it started
+      };
+      const auto known = [&] { return unroutable_.size() + evictions_.size(); };
       std::size_t replans = 0;
-      std::vector<std::tuple<BodyState, std::size_t, std::size_t>> replanned_from;
+      std::vector<ReplanStart> replanned_from;
       while (going_on() && replans < kReplans) {
-        const auto met = [&](const std::tuple<BodyState, std::size_t, std::size_t>& s) {
-          const BodyState& b = std::get<0>(s);
-          return b.at == at.state.at && b.orientation == at.state.orientation &&
-                 std::get<1>(s) == unroutable_.size() && std::get<2>(s) == evictions_.size();
+        const auto met = [&](const ReplanStart& s) {
+          return s.body.at == at.state.at && s.body.orientation == at.state.orientation && s.known == known();
         };
         if (std::any_of(replanned_from.begin(), replanned_from.end(), met)) break;
-        replanned_from.emplace_back(at.state, unroutable_.size(), evictions_.size());
-        const std::size_t before = r.tasks_done;
-        const std::size_t known_before = unroutable_.size() + evictions_.size();
+        replanned_from.push_back({at.state, known()});
+        const std::size_t before = r.tasks_done, known_before = known();
         // The new plan avoids the moves whose searches failed (from where their cells stand),
         // so it differs from the last one: another cell takes the target, or the cell is
         // parked first and comes from elsewhere. The paper's fallback runs below, not here.
@@ -224,7 +225,7 @@ class Planner {
         r.tasks_total = r.tasks_done + again.plan->tasks.size();
         out.placement = again.plan->placement;
         failure = route_tasks(*again.plan, at, out, r, true);
-        if (r.tasks_done == before && unroutable_.size() + evictions_.size() == known_before) break;
+        if (r.tasks_done == before && known() == known_before) break;
       }
       if (!failure) {
         std::string how;
@@ -629,12 +630,15 @@ class Planner {
       if (!route) {
         // Name the cell in the way, when the carries could not even leave.
         std::string why = route.reason;
-        if (last_route_.no_grip && last_route_.stuck_on != kNoCell)
-          why += "; none of its interface faces is free ('" + p_.initial.cell(last_route_.stuck_on).id + "' covers one)";
-        if (last_route_.stuck_on != kNoCell && !last_route_.no_grip)
-          why += (landing ? "; " + std::to_string(stuck_on_count) + " of the dock lines met '"
-                          : "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '") +
-                 p_.initial.cell(last_route_.stuck_on).id + "'";
+        if (last_route_.stuck_on != kNoCell) {
+          const std::string& y = p_.initial.cell(last_route_.stuck_on).id;
+          if (last_route_.no_grip)
+            why += "; none of its interface faces is free ('" + y + "' covers one)";
+          else
+            why += (landing ? "; " + std::to_string(stuck_on_count) + " of the dock lines met '"
+                            : "; backing out of its place, " + std::to_string(stuck_on_count) + " of its carries met '") +
+                   y + "'";
+        }
         PlanResult f = no_route(why);
         if (stopped_ || timed_out_) return std::nullopt;
         return f;
