@@ -116,6 +116,26 @@ std::size_t parks_undone(const Problem& p, const TaskPlan& plan) {
   return n;
 }
 
+// Single carries to a target (grow) that set their cell down with every interface face
+// against a cell. The arm holds a cell by an interface face and lets go of it there, so
+// that face must face an empty position at the landing: such a task has no route in the
+// path layer (no_landing, "no face to hold it by"), whatever the order around it. Counted,
+// not forbidden: the direct planner still plans them (docs/planners.md, "A target landing
+// with no face to let go of").
+std::size_t landings_without_hold(const Problem& p, const TaskPlan& plan) {
+  const std::vector<Configuration> bodies = replay(p, plan);
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < plan.tasks.size(); ++i) {
+    if (plan.tasks[i].group() || plan.tasks[i].phase != TaskPhase::grow) continue;
+    const Configuration& after = bodies[i + 1];
+    const CellIndex c = after.find(p.initial.cell(plan.tasks[i].moves[0].cell).id);
+    bool held = false;
+    for (Dir d : kDirs) held = held || (after.has_interface(c, d) && !after.occupied(step(after.cell(c).at, d)));
+    if (!held) ++n;
+  }
+  return n;
+}
+
 // Sum over tasks of the carry lengths (L1), and the longest.
 std::pair<std::int64_t, std::int64_t> carry_lengths(const TaskPlan& plan) {
   std::int64_t sum = 0, longest = 0;
@@ -416,7 +436,7 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
 #endif
   int made = 0, direct = 0, fallback = 0, failed = 0, fixed_failed = 0;
   std::vector<double> ratio, paper_ratio, moved_share;
-  std::size_t tasks_sum = 0, paper_tasks_sum = 0, lb_sum = 0, undone_sum = 0;
+  std::size_t tasks_sum = 0, paper_tasks_sum = 0, lb_sum = 0, undone_sum = 0, unheld_sum = 0;
   int paper_planned = 0;
   for (int k = 0; k < cases; ++k) {
     const std::size_t n = std::uniform_int_distribution<std::size_t>(8, 128)(rng);
@@ -464,6 +484,7 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
     ++direct;
     EXPECT_LE(plan.stats.cells_moved, p.initial.size()) << "case " << k;
     undone_sum += parks_undone(p, plan);
+    unheld_sum += landings_without_hold(p, plan);
     tasks_sum += plan.stats.tasks;
     lb_sum += lb;
     moved_share.push_back(static_cast<double>(plan.stats.cells_moved) / static_cast<double>(p.initial.size()));
@@ -486,7 +507,8 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
             << " planned directly, " << fallback << " by the paper fallback, " << failed << " failed (" << fixed_failed
             << " fixed placements the fallback cannot meet); direct: "
             << tasks_sum << " tasks for a lower bound of " << lb_sum << " (" << undone_sum
-            << " parks undone at once), median tasks / lower bound "
+            << " parks undone at once, " << unheld_sum
+            << " cells set down with no face to let go of), median tasks / lower bound "
             << median(ratio) << ", median share of cells moved " << median(moved_share) << "; paper (" << paper_planned
             << " problems of <= 64 cells): median tasks / lower bound " << median(paper_ratio) << "\n";
   EXPECT_GE(made, cases * 9 / 10) << "most random problems must be generated";
