@@ -397,6 +397,7 @@ TEST(Planner, GeneratedProblemsGetAVerifiedPlanOrAReason) {
     po.planner = "direct";
     po.seed = static_cast<std::uint64_t>(c) + 1;
     po.time_limit_s = 60.0;
+    po.direct.hold_on_landing = po.direct.choose_targets = test_args::held_landings();
     const PlanResult r = plan(*p, po);
     if (r) {
       ++planned;

@@ -388,11 +388,15 @@ TEST(TaskDirect, WrongOrientationTurnsInPlace) {
   Configuration want = plan_builder::make_body(
       {make_cell("c", "controller", {0, 0, 0}), make_cell("t", "thruster", {1, 0, 0}, Rotation::from_z(Dir::py))});
   const Problem p = plan_builder::make_problem(body, want, PlacementMode::fixed);
-  const TaskResult r = plan_tasks_direct(p);
-  ASSERT_TRUE(r);
-  ASSERT_EQ(r.plan->tasks.size(), 1u);
-  EXPECT_EQ(r.plan->tasks[0].moves[0].from, r.plan->tasks[0].moves[0].to);
-  EXPECT_EQ(independent_check(p, *r.plan), "");
+  DirectPlannerOptions chosen;  // choosing targets keeps the turn in place among them
+  chosen.hold_on_landing = chosen.choose_targets = true;
+  for (const DirectPlannerOptions& o : {DirectPlannerOptions{}, chosen}) {
+    const TaskResult r = plan_tasks_direct(p, o);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r.plan->tasks.size(), 1u);
+    EXPECT_EQ(r.plan->tasks[0].moves[0].from, r.plan->tasks[0].moves[0].to);
+    EXPECT_EQ(independent_check(p, *r.plan), "");
+  }
 }
 
 // Fixed placement far from the body: no cell can land next to it. Without the fallback
@@ -438,6 +442,8 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
   std::vector<double> ratio, paper_ratio, moved_share;
   std::size_t tasks_sum = 0, paper_tasks_sum = 0, lb_sum = 0, undone_sum = 0, unheld_sum = 0;
   int paper_planned = 0;
+  DirectPlannerOptions options;  // --held-landings: the orders of docs/planners.md, "Holes behind strands"
+  options.hold_on_landing = options.choose_targets = test_args::held_landings();
   for (int k = 0; k < cases; ++k) {
     const std::size_t n = std::uniform_int_distribution<std::size_t>(8, 128)(rng);
     const bool basic_only = std::uniform_int_distribution<int>(0, 3)(rng) == 0;
@@ -446,7 +452,7 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
     if (!made_p) continue;
     const Problem p = fixed ? fixed_at(*made_p, lower_bound_carries(*made_p).placement) : *made_p;
     ++made;
-    const TaskResult r = plan_tasks_direct(p);
+    const TaskResult r = plan_tasks_direct(p, options);
     if (std::getenv("DIRECT_DIAG") && r && r.plan->planner != "direct") {
       DirectPlannerOptions o;
       o.paper_fallback = false;
@@ -490,7 +496,7 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
     moved_share.push_back(static_cast<double>(plan.stats.cells_moved) / static_cast<double>(p.initial.size()));
     if (lb > 0) ratio.push_back(static_cast<double>(plan.stats.tasks) / static_cast<double>(lb));
     if (k % 10 == 0) {  // determinism on a sample
-      const TaskResult again = plan_tasks_direct(p);
+      const TaskResult again = plan_tasks_direct(p, options);
       ASSERT_TRUE(again);
       EXPECT_EQ(describe(plan), describe(*again.plan)) << "case " << k;
     }
@@ -516,4 +522,53 @@ TEST(TaskDirect, RandomProblemsGiveValidPlans) {
   // comes last (173 before); the rest through the fallback.
   EXPECT_GE(direct, made * 9 / 10);
   EXPECT_EQ(failed, fixed_failed);
+}
+
+// With hold_on_landing and choose_targets (off by default; docs/planners.md, "Holes behind
+// strands"), the same kind of random problems: every plan the direct planner makes is valid
+// (the replay checks and the independent lattice check), deterministic, and sets no cell
+// down with every interface face against a cell, which the default order does (291 times in
+// 220 problems): the rule is what the options promise, checked on what they plan.
+TEST(TaskDirect, HeldLandingsAndChosenTargetsGiveValidPlansWithAFaceToLetGoBy) {
+  std::mt19937_64 rng(test_args::seed(0x401D));
+#ifdef CELLSAT_SANITIZED
+  const int cases = test_args::cases(6);
+#else
+  const int cases = test_args::cases(30);
+#endif
+  DirectPlannerOptions o;
+  o.hold_on_landing = true;
+  o.choose_targets = true;
+  int made = 0, direct = 0, swapped = 0;
+  for (int k = 0; k < cases; ++k) {
+    const std::size_t n = std::uniform_int_distribution<std::size_t>(8, 128)(rng);
+    const bool basic_only = std::uniform_int_distribution<int>(0, 3)(rng) == 0;
+    auto made_p = random_problem(rng, n, basic_only);
+    if (!made_p) continue;
+    const Problem& p = *made_p;
+    ++made;
+    const TaskResult r = plan_tasks_direct(p, o);
+    ASSERT_TRUE(r) << "case " << k << ": " << r.failure->message;
+    const TaskPlan& plan = *r.plan;
+    ASSERT_FALSE(check_task_plan(p, plan)) << "case " << k << ": " << check_task_plan(p, plan)->message;
+    ASSERT_EQ(independent_check(p, plan), "") << "case " << k << " (" << n << " cells)";
+    if (plan.planner != "direct") continue;  // the paper fallback's carries are not the rule's
+    ++direct;
+    EXPECT_EQ(landings_without_hold(p, plan), 0u) << "case " << k << " (" << n << " cells)";
+    // The options change which cell fills which target on some problem (else choose_targets
+    // would do nothing).
+    const TaskResult d = plan_tasks_direct(p);
+    if (d && d.plan->planner == "direct" && d.plan->placement == plan.placement && d.plan->filled_by != plan.filled_by)
+      ++swapped;
+    if (k % 5 == 0) {
+      const TaskResult again = plan_tasks_direct(p, o);
+      ASSERT_TRUE(again);
+      EXPECT_EQ(describe(plan), describe(*again.plan)) << "case " << k;
+    }
+  }
+  std::cout << "[held] " << made << " problems: " << direct << " planned directly, " << swapped
+            << " filled otherwise than by the default order\n";
+  EXPECT_GE(made, cases * 9 / 10);
+  EXPECT_GE(direct, made * 9 / 10);
+  EXPECT_GT(swapped, 0) << "choose_targets never chose another target";
 }

@@ -21,6 +21,7 @@
 #include "cellsat/path.hpp"
 #include "cellsat/plan.hpp"
 #include "cellsat/problem.hpp"
+#include "cellsat/task.hpp"
 
 namespace cellsat {
 
@@ -80,6 +81,10 @@ struct PlanOptions {
   // changed enough then costs this, not the full budget (docs/planners.md). 0: every search
   // has the full budget.
   std::size_t retry_evaluations = 300;
+  // The direct task planner's own options, for its first plan and every re-plan (whose
+  // avoided moves, evictions and paper fallback the planner sets itself): placements tried,
+  // and the two orders measured in docs/planners.md, hold_on_landing and choose_targets.
+  DirectPlannerOptions direct;
   static RouteOptions default_route() {
     RouteOptions r;
     r.max_parks = 3;

@@ -154,6 +154,13 @@ struct DirectPlannerOptions {
   std::size_t placements_tried = 4;  // free placement: how many of the best placements to try (the fewest tasks wins)
   std::size_t max_steps = 0;         // tasks per placement before giving up; 0: 4 n + 16
   bool paper_fallback = true;        // when every placement stalls, plan with plan_tasks_paper
+  // Off by default, measured in docs/planners.md ("Holes behind strands"):
+  // A move onto its target must leave the cell an interface face onto an empty position,
+  // the face the arm lets go of it by (parks are exempt).
+  bool hold_on_landing = false;
+  // Each move chooses its target among the free targets of its cell's type (the goals of
+  // the two cells swap), not only the one the assignment gave it; pinned ids keep theirs.
+  bool choose_targets = false;
   // Moves never chosen: the assignment prefers other targets for these cells, and a cell
   // whose only target is avoided from where it stands is swapped or parked first.
   std::vector<AvoidedMove> avoid;

@@ -98,7 +98,7 @@ class Planner {
       return failed(PlanStatus::unknown_planner, "no planner named '" + opt_.planner + "' (known: paper, direct)");
 
     // 1. Task planning.
-    TaskResult tasks = opt_.planner == "paper" ? plan_tasks_paper(p_) : plan_tasks_direct(p_);
+    TaskResult tasks = opt_.planner == "paper" ? plan_tasks_paper(p_) : plan_tasks_direct(p_, opt_.direct);
     const double task_ms = ms_since(t0);
     if (!tasks) {
       PlanResult r = failed(PlanStatus::no_tasks, tasks.failure ? tasks.failure->message : "no task plan");
@@ -214,7 +214,7 @@ class Planner {
         // The new plan avoids the moves whose searches failed (from where their cells stand),
         // so it differs from the last one: another cell takes the target, or the cell is
         // parked first and comes from elsewhere. The paper's fallback runs below, not here.
-        DirectPlannerOptions again_options;
+        DirectPlannerOptions again_options = opt_.direct;
         again_options.paper_fallback = false;
         again_options.avoid = unroutable_;
         again_options.evict = evictions_;

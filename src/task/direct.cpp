@@ -136,7 +136,13 @@ std::vector<Placement> candidate_placements(const Problem& p, std::size_t limit)
 class Direct {
  public:
   Direct(const Problem& p, const Placement& pl, const DirectPlannerOptions& options)
-      : p_(p), pl_(pl), state_(initial_state(p)), avoid_(options.avoid), evict_(options.evict) {
+      : p_(p),
+        pl_(pl),
+        state_(initial_state(p)),
+        hold_(options.hold_on_landing),
+        choose_(options.choose_targets),
+        avoid_(options.avoid),
+        evict_(options.evict) {
     const std::size_t n = p.initial.size();
     for (CellIndex e = 0; e < p.expected.size(); ++e) {
       const Cell& ec = p.expected.cell(e);
@@ -308,8 +314,9 @@ class Direct {
 
   // Whether cell c may go to q in orientation o now: q is empty (or c's own position),
   // c is no articulation point, the landing clears every functional face and touches the
-  // rest through two interfaces; `cut` marks the articulation points of the body.
-  bool valid(CellIndex c, Vec3i q, const Rotation& o, const std::vector<bool>& cut) const {
+  // rest through two interfaces; `cut` marks the articulation points of the body. With
+  // hold_on_landing, a move onto a target (not a park) leaves c a face to be let go of by.
+  bool valid(CellIndex c, Vec3i q, const Rotation& o, const std::vector<bool>& cut, bool target = true) const {
     auto occupant_ex = [&](Vec3i x) {
       const CellIndex d = occupant(x);
       return d == c ? kNoCell : d;
@@ -324,6 +331,11 @@ class Direct {
       const bool theirs = interface(d, state_.orientation[d], opposite(w));
       if (!mine || !theirs) return false;  // a functional face would face a cell
       touches = true;
+    }
+    if (target && hold_ && p_.initial.size() > 1) {
+      bool free_face = false;  // the face the arm lets go of c by
+      for (Dir w : kDirs) free_face = free_face || (interface(c, o, w) && occupant_ex(step(q, w)) == kNoCell);
+      if (!free_face) return false;
     }
     return touches || p_.initial.size() == 1;
   }
@@ -429,7 +441,53 @@ class Direct {
     return false;
   }
 
+  // choose_targets: every unpinned moving cell may take any free target of its type not
+  // yet filled, so the pair is chosen, not the cell alone (the goals of the two cells swap).
+  // The key is direct_move's; cells are visited in the order of its parts that depend on
+  // the cell alone (freed, then distance from the arm), so once a pair with nothing against
+  // it is found (grippable, closing no way in) only a cell at the same distance can win:
+  // the pick is that of trying every pair.
+  bool paired_move() {
+    using Key = std::tuple<bool, bool, bool, std::size_t, Score>;
+    std::optional<Key> best;
+    CellIndex pick = kNoCell, pick_e = kNoCell;
+    const std::vector<CellIndex> by = filled_by();
+    std::map<TypeIndex, std::vector<CellIndex>> open;  // free targets not yet filled, by type
+    for (CellIndex d = 0; d < goal_.size(); ++d)
+      if (!done(d) && pinned_to_[d] == kNoCell && occupant(tpos_[goal_[d]]) == kNoCell && !reserved(tpos_[goal_[d]]))
+        open[p_.initial.cell(d).type].push_back(goal_[d]);
+    std::vector<std::tuple<bool, std::int64_t, CellIndex>> cells;
+    for (CellIndex c = 0; c < goal_.size(); ++c)
+      if (!done(c) && !cut_[c]) cells.emplace_back(!freed(c), l1(state_.at[c] - last_), c);
+    std::sort(cells.begin(), cells.end());
+    for (const auto& [not_freed, dist, c] : cells) {
+      if (best && !std::get<0>(*best) && !std::get<2>(*best) && std::get<3>(*best) == 0 &&
+          (not_freed > std::get<1>(*best) || dist > std::get<0>(std::get<4>(*best))))
+        break;
+      // Its own target always (where c stands, only its orientation wrong, it is not free),
+      // then the free ones of its type.
+      std::vector<CellIndex> targets{goal_[c]};
+      if (pinned_to_[c] == kNoCell)
+        if (auto it = open.find(p_.initial.cell(c).type); it != open.end())
+          targets.insert(targets.end(), it->second.begin(), it->second.end());
+      for (CellIndex e : targets) {
+        if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) continue;
+        const Key k = std::make_tuple(undoes_park(c, tpos_[e], trot_[e]), not_freed, !grippable(c, tpos_[e], trot_[e]),
+                                      lanes_closed(c, tpos_[e], by), score(c, tpos_[e]));
+        if (!best || k < *best) {
+          best = k;
+          pick = c;
+          pick_e = e;
+        }
+      }
+    }
+    if (pick == kNoCell) return false;
+    take_target(pick, pick_e);
+    return true;
+  }
+
   bool direct_move() {
+    if (choose_) return paired_move();
     std::optional<std::tuple<bool, bool, bool, std::size_t, Score>> best;
     CellIndex pick = kNoCell;
     const std::vector<CellIndex> by = filled_by();
@@ -475,12 +533,18 @@ class Direct {
       }
     }
     if (pick == kNoCell) return false;
-    CellIndex other = kNoCell;
-    for (CellIndex d = 0; d < goal_.size(); ++d)
-      if (goal_[d] == pick_e) other = d;
-    std::swap(goal_[pick], goal_[other]);
-    push(pick, tpos_[pick_e], trot_[pick_e], TaskPhase::grow);
+    take_target(pick, pick_e);
     return true;
+  }
+
+  // c goes to target e, which becomes its goal; the cell whose goal e was takes c's.
+  void take_target(CellIndex c, CellIndex e) {
+    for (CellIndex d = 0; d < goal_.size(); ++d)
+      if (goal_[d] == e) {
+        std::swap(goal_[c], goal_[d]);
+        break;
+      }
+    push(c, tpos_[e], trot_[e], TaskPhase::grow);
   }
 
   // Parks: some cell (not done first; the last moved cell never) to a free non-target
@@ -536,13 +600,13 @@ class Direct {
         if (avoided(c, q) || reserved(q)) continue;
         if (clear != kNoCell && l1(q - state_.at[clear]) <= 1) continue;
         std::optional<Rotation> o;
-        if (valid(c, q, state_.orientation[c], cut_)) {
+        if (valid(c, q, state_.orientation[c], cut_, false)) {
           o = state_.orientation[c];
-        } else if (valid(c, q, trot_[goal_[c]], cut_)) {
+        } else if (valid(c, q, trot_[goal_[c]], cut_, false)) {
           o = trot_[goal_[c]];
         } else {
           for (const Rotation& r : Rotation::all())
-            if (valid(c, q, r, cut_)) {
+            if (valid(c, q, r, cut_, false)) {
               o = r;
               break;
             }
@@ -607,6 +671,7 @@ class Direct {
   const Problem& p_;
   Placement pl_;
   BodyState state_;
+  bool hold_, choose_;
   std::vector<Vec3i> tpos_;
   std::vector<Rotation> trot_;
   std::unordered_map<Vec3i, CellIndex, Vec3iHash> target_at_;

@@ -2,7 +2,7 @@
 // random campaign (instead of its default), `--seed S` changes every campaign's seed, and
 // `--cells MIN-MAX` the body sizes of the campaigns that take it (the end-to-end planner
 // campaign). CELLSAT_TEST_CASES / CELLSAT_TEST_SEED / CELLSAT_TEST_CELLS in the environment
-// do the same for ctest runs.
+// do the same for ctest runs; see held_landings() below.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +19,11 @@ struct CellRange {
   int lo, hi;
 };
 CellRange cells(CellRange fallback);
+
+// --held-landings (CELLSAT_TEST_HELD=1): the end-to-end planner campaign and the direct task
+// planner's random campaign plan with its hold_on_landing and choose_targets
+// (docs/planners.md, "Holes behind strands").
+bool held_landings();
 
 void parse(int argc, char** argv);
 

@@ -13,6 +13,7 @@ int g_cases = 0;
 std::uint64_t g_seed = 0;
 bool g_seeded = false;
 CellRange g_cells{0, 0};
+bool g_held = false;
 
 // "MIN-MAX" or "N" (both ends N). Anything else ends the run: a campaign silently run at
 // its default sizes would report on problems nobody asked for.
@@ -32,6 +33,7 @@ CellRange parse_cells(const std::string& text) {
 int cases(int fallback) { return g_cases > 0 ? g_cases : fallback; }
 std::uint64_t seed(std::uint64_t fallback) { return g_seeded ? fallback ^ g_seed : fallback; }
 CellRange cells(CellRange fallback) { return g_cells.lo > 0 ? g_cells : fallback; }
+bool held_landings() { return g_held; }
 
 void parse(int argc, char** argv) {
   if (const char* e = std::getenv("CELLSAT_TEST_CASES")) g_cases = std::atoi(e);
@@ -40,6 +42,9 @@ void parse(int argc, char** argv) {
     g_seeded = true;
   }
   if (const char* e = std::getenv("CELLSAT_TEST_CELLS")) g_cells = parse_cells(e);
+  if (const char* e = std::getenv("CELLSAT_TEST_HELD")) g_held = std::string(e) == "1";
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--held-landings") g_held = true;
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cases") g_cases = std::atoi(argv[++i]);
