@@ -323,20 +323,19 @@ class Direct {
     };
     if (occupant_ex(q) != kNoCell) return false;
     if (cut[c]) return false;
-    bool touches = false;
+    bool touches = false, free_face = false;  // free_face: one the arm can let go of c by
     for (Dir w : kDirs) {
       const CellIndex d = occupant_ex(step(q, w));
-      if (d == kNoCell) continue;
       const bool mine = interface(c, o, w);
+      if (d == kNoCell) {
+        free_face = free_face || mine;
+        continue;
+      }
       const bool theirs = interface(d, state_.orientation[d], opposite(w));
       if (!mine || !theirs) return false;  // a functional face would face a cell
       touches = true;
     }
-    if (target && hold_ && p_.initial.size() > 1) {
-      bool free_face = false;  // the face the arm lets go of c by
-      for (Dir w : kDirs) free_face = free_face || (interface(c, o, w) && occupant_ex(step(q, w)) == kNoCell);
-      if (!free_face) return false;
-    }
+    if (target && hold_ && p_.initial.size() > 1 && !free_face) return false;
     return touches || p_.initial.size() == 1;
   }
 
@@ -464,14 +463,8 @@ class Direct {
       if (best && !std::get<0>(*best) && !std::get<2>(*best) && std::get<3>(*best) == 0 &&
           (not_freed > std::get<1>(*best) || dist > std::get<0>(std::get<4>(*best))))
         break;
-      // Its own target always (where c stands, only its orientation wrong, it is not free),
-      // then the free ones of its type.
-      std::vector<CellIndex> targets{goal_[c]};
-      if (pinned_to_[c] == kNoCell)
-        if (auto it = open.find(p_.initial.cell(c).type); it != open.end())
-          targets.insert(targets.end(), it->second.begin(), it->second.end());
-      for (CellIndex e : targets) {
-        if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) continue;
+      const auto consider = [&, not_freed = not_freed, c = c](CellIndex e) {
+        if (!valid(c, tpos_[e], trot_[e], cut_) || avoided(c, tpos_[e]) || reserved(tpos_[e])) return;
         const Key k = std::make_tuple(undoes_park(c, tpos_[e], trot_[e]), not_freed, !grippable(c, tpos_[e], trot_[e]),
                                       lanes_closed(c, tpos_[e], by), score(c, tpos_[e]));
         if (!best || k < *best) {
@@ -479,7 +472,13 @@ class Direct {
           pick = c;
           pick_e = e;
         }
-      }
+      };
+      // Its own target always (where c stands, only its orientation wrong, it is not free),
+      // then the free ones of its type.
+      consider(goal_[c]);
+      if (pinned_to_[c] == kNoCell)
+        if (auto it = open.find(p_.initial.cell(c).type); it != open.end())
+          for (CellIndex e : it->second) consider(e);
     }
     if (pick == kNoCell) return false;
     take_target(pick, pick_e);
