@@ -2,12 +2,16 @@
 // notation round-trips, and equivalence follows each type's symmetry group.
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <map>
+#include <random>
 #include <set>
 
 #include <Eigen/LU>
 
 #include "cellsat/catalog.hpp"
 #include "cellsat/lattice.hpp"
+#include "support/args.hpp"
 
 using namespace cellsat;
 
@@ -123,4 +127,47 @@ TEST(Lattice, EquivalenceClasses) {
       EXPECT_EQ(same, order);
     }
   }
+}
+
+// PositionMap is a dense box with a hash table outside it: whatever the mix of positions in
+// the box, beside it and far away (up to the int64 limits, where a careless index would
+// overflow), it must read back exactly what a plain ordered map holds after the same writes.
+TEST(Lattice, PositionMapAgreesWithAPlainMap) {
+  std::mt19937_64 rng(test_args::seed(0x5EC7));
+  const int cases = test_args::cases(40);
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max(), kMin = std::numeric_limits<std::int64_t>::min();
+  for (int k = 0; k < cases; ++k) {
+    std::uniform_int_distribution<std::int64_t> corner(-20, 20), size(-1, 6);
+    const Vec3i lo{corner(rng), corner(rng), corner(rng)};
+    const Vec3i hi{lo.x + size(rng), lo.y + size(rng), lo.z + size(rng)};  // may be empty
+    PositionMap<int> map(lo, hi, -1);
+    std::map<Vec3i, int> plain;
+    auto position = [&]() -> Vec3i {
+      switch (rng() % 4) {
+        case 0: return {kMax - static_cast<std::int64_t>(rng() % 3), kMin + static_cast<std::int64_t>(rng() % 3), 0};
+        case 1: return {kMin, lo.y, lo.z};
+        default: {
+          std::uniform_int_distribution<std::int64_t> near(-3, 8);
+          return {lo.x + near(rng), lo.y + near(rng), lo.z + near(rng)};
+        }
+      }
+    };
+    for (int op = 0; op < 400; ++op) {
+      const Vec3i q = position();
+      const int v = static_cast<int>(rng() % 5) - 1;  // -1 erases
+      map.set(q, v);
+      if (v == -1) plain.erase(q);
+      else plain[q] = v;
+      const Vec3i r = position();
+      auto it = plain.find(r);
+      ASSERT_EQ(map.get(r), it == plain.end() ? -1 : it->second) << "case " << k << " at " << to_string(r);
+      ASSERT_EQ(map.contains(r), it != plain.end());
+    }
+    for (const auto& [q, v] : plain) ASSERT_EQ(map.get(q), v) << "case " << k << " at " << to_string(q);
+  }
+  // A box too large for memory keeps everything in the hash table, and still works.
+  PositionMap<int> huge({kMin, kMin, kMin}, {kMax, kMax, kMax}, -1);
+  huge.set({kMax, 0, kMin}, 7);
+  EXPECT_EQ(huge.get({kMax, 0, kMin}), 7);
+  EXPECT_EQ(huge.get({0, 0, 0}), -1);
 }

@@ -70,6 +70,9 @@ struct BenchArgs {
   unsigned jobs = 1;
   std::uint64_t seed = 1;
   bool task_only = false;
+  // The direct planner's hold_on_landing and choose_targets (off by default; the baseline
+  // holds the default's counts, so compare with it only to see the difference).
+  bool held_landings = false;
   bool no_baseline = false;
   bool update_baseline = false;
 };
@@ -208,8 +211,14 @@ bool load_suite(const std::string& dir, std::vector<Case>& out, std::string& err
   return true;
 }
 
-cellsat::TaskResult plan_tasks(const std::string& planner, const Problem& p) {
-  if (planner == "direct") return cellsat::plan_tasks_direct(p);
+cellsat::DirectPlannerOptions direct_options(const BenchArgs& a) {
+  cellsat::DirectPlannerOptions o;
+  o.hold_on_landing = o.choose_targets = a.held_landings;
+  return o;
+}
+
+cellsat::TaskResult plan_tasks(const std::string& planner, const Problem& p, const BenchArgs& a) {
+  if (planner == "direct") return cellsat::plan_tasks_direct(p, direct_options(a));
   return cellsat::plan_tasks_paper(p);
 }
 
@@ -225,7 +234,7 @@ void run(Record& r, const BenchArgs& a) {
     // second (a slow direct search on a large case need not be paid for three times).
     for (unsigned i = 0; i < std::max(1u, a.repeats); ++i) {
       const auto t0 = std::chrono::steady_clock::now();
-      cellsat::TaskResult t = plan_tasks(r.planner, p);
+      cellsat::TaskResult t = plan_tasks(r.planner, p, a);
       times.push_back(ms_since(t0));
       if (i == 0) {
         r.tasks.ok = bool(t);
@@ -245,6 +254,7 @@ void run(Record& r, const BenchArgs& a) {
   options.planner = r.planner;
   options.seed = a.seed;
   options.time_limit_s = r.time_limit;
+  options.direct = direct_options(a);
   for (unsigned i = 0; i < std::max(1u, a.repeats); ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     cellsat::PlanResult res = cellsat::plan(p, options);
@@ -764,6 +774,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", a.seed, "Seed of every plan")->capture_default_str();
   app.add_flag("--task-only", a.task_only, "Only the task layer (seconds, even for 1,024 cells)");
+  app.add_flag("--held-landings", a.held_landings,
+               "Direct planner: hold_on_landing and choose_targets (docs/planners.md); the baseline is the default's");
   app.add_option("--baseline", a.baseline, "Baseline of move counts (default: SUITE/baseline.json)");
   app.add_flag("--no-baseline", a.no_baseline, "Compare with no baseline");
   app.add_flag("--update-baseline", a.update_baseline, "Write this run's move counts into the baseline");

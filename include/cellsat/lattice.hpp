@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -94,6 +96,63 @@ struct Vec3iHash {
     h ^= h >> 31;
     return static_cast<std::size_t>(h);
   }
+};
+
+// A map from lattice positions to values: a dense box where the positions are known to
+// cluster (a body and its targets), a hash table outside it. A lookup in the box is one
+// array index; the direct task planner's look-ahead makes millions of them per park.
+// Absent positions read as `none`; setting `none` erases.
+template <class T>
+class PositionMap {
+ public:
+  PositionMap() = default;
+  // The box [lo, hi], inclusive; an empty box (lo above hi on an axis) or one of more than
+  // kMaxBox positions keeps everything in the hash table.
+  PositionMap(Vec3i lo, Vec3i hi, T none) : lo_(lo), none_(none) {
+    if (hi.x < lo.x || hi.y < lo.y || hi.z < lo.z) return;
+    // Unsigned differences: no overflow whatever the positions a file gave.
+    const std::uint64_t nx = width(lo.x, hi.x), ny = width(lo.y, hi.y), nz = width(lo.z, hi.z);
+    if (nx > kMaxBox || ny > kMaxBox || nx * ny > kMaxBox || nz > kMaxBox || nx * ny * nz > kMaxBox) return;
+    nx_ = nx;
+    ny_ = ny;
+    nz_ = nz;
+    box_.assign(static_cast<std::size_t>(nx * ny * nz), none);
+  }
+  static constexpr std::uint64_t kMaxBox = std::uint64_t{1} << 24;
+
+  T get(Vec3i q) const {
+    const std::int64_t i = slot(q);
+    if (i >= 0) return box_[static_cast<std::size_t>(i)];
+    if (far_.empty()) return none_;
+    auto it = far_.find(q);
+    return it == far_.end() ? none_ : it->second;
+  }
+  void set(Vec3i q, T v) {
+    const std::int64_t i = slot(q);
+    if (i >= 0) box_[static_cast<std::size_t>(i)] = v;
+    else if (v == none_) far_.erase(q);
+    else far_[q] = v;
+  }
+  void erase(Vec3i q) { set(q, none_); }
+  bool contains(Vec3i q) const { return get(q) != none_; }
+
+ private:
+  static std::uint64_t width(std::int64_t lo, std::int64_t hi) {
+    return static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo) + 1;
+  }
+  // The index of q in the box, or -1 outside it (below lo, a difference wraps past the box).
+  std::int64_t slot(Vec3i q) const {
+    const std::uint64_t x = static_cast<std::uint64_t>(q.x) - static_cast<std::uint64_t>(lo_.x),
+                        y = static_cast<std::uint64_t>(q.y) - static_cast<std::uint64_t>(lo_.y),
+                        z = static_cast<std::uint64_t>(q.z) - static_cast<std::uint64_t>(lo_.z);
+    if (x >= nx_ || y >= ny_ || z >= nz_) return -1;
+    return static_cast<std::int64_t>((z * ny_ + y) * nx_ + x);
+  }
+  Vec3i lo_{};
+  std::uint64_t nx_ = 0, ny_ = 0, nz_ = 0;
+  T none_{};
+  std::vector<T> box_;
+  std::unordered_map<Vec3i, T, Vec3iHash> far_;
 };
 
 // One of the 24 proper rotations of the cube, mapping local axes to world axes.

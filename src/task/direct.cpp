@@ -148,9 +148,35 @@ class Direct {
       const Cell& ec = p.expected.cell(e);
       tpos_.push_back(pl.apply(ec.at));
       trot_.push_back(pl.rotation * ec.orientation);
-      target_at_[tpos_.back()] = e;
     }
-    for (CellIndex i = 0; i < n; ++i) occ_[state_.at[i]] = i;
+    // Dense maps over the box of the body and its targets, with room for parks beside them
+    // (a position further out falls to the maps' hash tables).
+    {
+      Vec3i lo = n ? state_.at[0] : Vec3i{}, hi = lo;
+      auto widen = [&](Vec3i q) {
+        lo = {std::min(lo.x, q.x), std::min(lo.y, q.y), std::min(lo.z, q.z)};
+        hi = {std::max(hi.x, q.x), std::max(hi.y, q.y), std::max(hi.z, q.z)};
+      };
+      for (const Vec3i& q : state_.at) widen(q);
+      for (const Vec3i& q : tpos_) widen(q);
+      const Vec3i pad{3, 3, 3};
+      occ_ = PositionMap<CellIndex>(lo - pad, hi + pad, kNoCell);
+      target_at_ = PositionMap<CellIndex>(lo - pad, hi + pad, kNoCell);
+    }
+    for (CellIndex e = 0; e < p.expected.size(); ++e) target_at_.set(tpos_[e], e);
+    for (CellIndex i = 0; i < n; ++i) occ_.set(state_.at[i], i);
+    // Each cell's interface faces in the world, by orientation: interface() is asked for
+    // every face of every cell the look-ahead's articulation-point search visits.
+    const Catalog& types = p.initial.catalog();
+    world_faces_.resize(types.size());
+    for (TypeIndex t = 0; t < types.size(); ++t)
+      for (const Rotation& o : Rotation::all()) {
+        std::uint8_t mask = 0;
+        for (Dir w : kDirs)
+          if (types.type(t).has_interface(o.inverse().apply(w))) mask |= static_cast<std::uint8_t>(1u << static_cast<int>(w));
+        world_faces_[t][static_cast<std::size_t>(o.index())] = mask;
+      }
+    for (CellIndex i = 0; i < n; ++i) type_index_.push_back(p.initial.cell(i).type);
     // For the bodies seen: each orientation of each type as the least index among those
     // its symmetry makes equivalent, so a cell turned only by its symmetry is the same body.
     const Catalog& catalog = p.initial.catalog();
@@ -259,7 +285,7 @@ class Direct {
     return state_.at[c] == tpos_[e] &&
            p_.initial.catalog().equivalent(p_.initial.cell(c).type, state_.orientation[c], trot_[e]);
   }
-  bool is_target(Vec3i q) const { return target_at_.count(q) != 0; }
+  bool is_target(Vec3i q) const { return target_at_.contains(q); }
   static constexpr Cost kAvoidCost = Cost{1} << 40;
   // Whether moving c from where it stands to q is one of the avoided moves.
   bool avoided(CellIndex c, Vec3i q) const {
@@ -281,8 +307,7 @@ class Direct {
     });
   }
   CellIndex occupant(Vec3i q) const {
-    auto it = occ_.find(q);
-    return it == occ_.end() ? kNoCell : it->second;
+    return occ_.get(q);
   }
   // Whether x is empty, or where c itself stands (it leaves when it moves).
   bool empty_for(CellIndex c, Vec3i x) const {
@@ -291,7 +316,7 @@ class Direct {
   }
   const CellType& type_of(CellIndex c) const { return p_.initial.type_of(c); }
   bool interface(CellIndex c, const Rotation& o, Dir world) const {
-    return type_of(c).has_interface(o.inverse().apply(world));
+    return (world_faces_[type_index_[c]][static_cast<std::size_t>(o.index())] >> static_cast<int>(world)) & 1u;
   }
 
   // The articulation points of the body as state_ and occ_ hold it (connections: faces
@@ -381,9 +406,9 @@ class Direct {
         for (int dz = -2; dz <= 2; ++dz) {
           if (std::abs(dx) + std::abs(dy) + std::abs(dz) > 2 || (dx == 0 && dy == 0 && dz == 0)) continue;
           const Vec3i t{q.x + dx, q.y + dy, q.z + dz};
-          auto it = target_at_.find(t);
-          if (it == target_at_.end()) continue;
-          const CellIndex d = filled_by[it->second];
+          const CellIndex e = target_at_.get(t);
+          if (e == kNoCell) continue;
+          const CellIndex d = filled_by[e];
           if (d == kNoCell || d == c || done(d)) continue;
           auto now = [&](Vec3i x) { return empty_for(d, x); };
           auto after = [&](Vec3i x) { return x != q && (x == from || now(x)); };
@@ -399,7 +424,7 @@ class Direct {
     t.phase = phase;
     t.moves.push_back({c, state_.at[c], q, state_.orientation[c], o});
     occ_.erase(state_.at[c]);
-    occ_[q] = c;
+    occ_.set(q, c);
     apply_task(state_, t);
     tasks_.push_back(std::move(t));
     last_ = q;
@@ -650,7 +675,7 @@ class Direct {
     // Evaluate in the hypothetical state.
     std::swap(state_, s);
     occ_.erase(s.at[c]);
-    occ_[q] = c;
+    occ_.set(q, c);
     const std::vector<bool> cut = cut_cells();
     std::size_t count = 0, stuck = 0;
     for (CellIndex d = 0; d < goal_.size(); ++d) {
@@ -662,7 +687,7 @@ class Direct {
         ++count;
     }
     occ_.erase(q);
-    occ_[s.at[c]] = c;
+    occ_.set(s.at[c], c);
     std::swap(state_, s);
     return {count, stuck};
   }
@@ -673,8 +698,9 @@ class Direct {
   bool hold_, choose_;
   std::vector<Vec3i> tpos_;
   std::vector<Rotation> trot_;
-  std::unordered_map<Vec3i, CellIndex, Vec3iHash> target_at_;
-  std::unordered_map<Vec3i, CellIndex, Vec3iHash> occ_;
+  PositionMap<CellIndex> target_at_, occ_;  // target by position; cell by position
+  std::vector<std::array<std::uint8_t, 24>> world_faces_;  // by type and orientation: interface faces, bit per Dir
+  std::vector<TypeIndex> type_index_;                       // by cell
   std::vector<CellIndex> pinned_to_, goal_;
   std::vector<bool> cut_;
   std::size_t remaining_ = 0;
