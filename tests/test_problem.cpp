@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "cellsat/problem.hpp"
 #include "support/args.hpp"
@@ -16,13 +17,19 @@ Cell cell(std::string id, const char* t, Vec3i at, Rotation r = {}) { return {st
 
 // The lower bound by brute force: every rotation, every translation in a window that
 // contains all placements putting any expected cell on any initial cell.
-std::size_t brute_force_bound(const Problem& p) {
-  std::size_t best = p.expected.size();
+// Ties go as lower_bound_carries documents: lowest rotation index, then smallest
+// |translation|1, then the lexicographically smallest translation.
+LowerBound brute_force_lower_bound(const Problem& p) {
+  LowerBound best{unfilled_positions(p, Placement{}), Placement{}};
+  auto key = [](std::size_t carries, const Placement& pl) {
+    return std::make_tuple(carries, pl.rotation.index(), l1(pl.translation), pl.translation);
+  };
   for (const Rotation& r : Rotation::all())
     for (const Cell& e : p.expected.cells())
       for (const Cell& i : p.initial.cells()) {
         const Placement pl{r, i.at - r.apply(e.at)};
-        best = std::min(best, unfilled_positions(p, pl));
+        const std::size_t carries = unfilled_positions(p, pl);
+        if (key(carries, pl) < key(best.carries, best.placement)) best = {carries, pl};
       }
   return best;
 }
@@ -132,9 +139,29 @@ TEST(Problem, LowerBoundMatchesBruteForce) {
     grow(p.initial, true, ty);
     std::shuffle(ty.begin(), ty.end(), rng);
     grow(p.expected, false, ty);
+    // In every other case some expected cells name the initial cell they want (an id of
+    // their type): the votes take that cell alone for them.
+    if (k % 2) {
+      Configuration pinned;
+      std::vector<bool> used(static_cast<std::size_t>(n), false);
+      for (const Cell& e : p.expected.cells()) {
+        Cell c = e;
+        if (rng() % 3 == 0)
+          for (CellIndex i = 0; i < p.initial.size(); ++i)
+            if (!used[i] && p.initial.cell(i).type == e.type) {
+              used[i] = true;
+              c.id = p.initial.cell(i).id;
+              break;
+            }
+        pinned.add(c);
+      }
+      p.expected = pinned;
+    }
     ASSERT_FALSE(validate(p));
     const LowerBound lb = lower_bound_carries(p);
-    EXPECT_EQ(lb.carries, brute_force_bound(p)) << "case " << k;
+    const LowerBound brute = brute_force_lower_bound(p);
+    EXPECT_EQ(lb.carries, brute.carries) << "case " << k;
+    EXPECT_EQ(lb.placement, brute.placement) << "case " << k;
     EXPECT_EQ(unfilled_positions(p, lb.placement), lb.carries) << "case " << k;
   }
 }

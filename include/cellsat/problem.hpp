@@ -2,8 +2,11 @@
 // whether the planner may place the expected shape anywhere.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cellsat/configuration.hpp"
 
@@ -59,5 +62,25 @@ LowerBound lower_bound_carries(const Problem& p);
 
 // The number of expected positions that no initial cell fills correctly under `placement`.
 std::size_t unfilled_positions(const Problem& p, const Placement& placement);
+
+// Placement votes under rotation r: every translation that makes some initial cell fill
+// some expected position, with how many positions it fills (type_only: how many get an
+// initial cell of their type, whatever its orientation or id). Positions are unique on
+// both sides, so a translation's votes are the positions it fills. Sorted by translation.
+// One pass over the pairs of a type (and orientation class): lower_bound_carries and the
+// direct planner's candidate placements call it for each of the 24 rotations.
+class PlacementVotes {
+ public:
+  explicit PlacementVotes(const Problem& p);
+  std::vector<std::pair<Vec3i, std::size_t>> operator()(const Rotation& r, bool type_only = false);
+
+ private:
+  const Problem& p_;
+  std::vector<std::array<int, 24>> class_of_;  // by type and orientation: least equivalent index
+  // Initial cells by type, and by type and orientation class (type * 24 + class).
+  std::vector<std::vector<CellIndex>> by_type_, by_class_;
+  PositionMap<std::uint32_t> count_;  // votes by translation, zero outside the touched
+  std::vector<Vec3i> touched_;
+};
 
 }  // namespace cellsat

@@ -79,21 +79,10 @@ LowerBound lower_bound_carries(const Problem& p) {
   best.carries = unfilled_positions(p, best.placement);
   if (p.placement == PlacementMode::fixed) return best;
   // Every placement that fills anything maps some expected cell onto an initial cell it
-  // fills; vote for the translation of each such pair. Votes count filled positions,
-  // because positions are unique on both sides.
-  std::unordered_map<TypeIndex, std::vector<CellIndex>> initial_by_type;
-  for (CellIndex i = 0; i < p.initial.size(); ++i) initial_by_type[p.initial.cell(i).type].push_back(i);
-  std::unordered_map<Vec3i, std::size_t, Vec3iHash> votes;
-  for (const Rotation& r : Rotation::all()) {
-    votes.clear();
-    for (CellIndex e = 0; e < p.expected.size(); ++e) {
-      const Vec3i placed = r.apply(p.expected.cell(e).at);
-      auto it = initial_by_type.find(p.expected.cell(e).type);
-      if (it == initial_by_type.end()) continue;
-      for (CellIndex i : it->second)
-        if (fills(p, i, e, r)) ++votes[p.initial.cell(i).at - placed];
-    }
-    for (const auto& [t, n] : votes) {
+  // fills: it is among the votes.
+  PlacementVotes votes(p);
+  for (const Rotation& r : Rotation::all())
+    for (const auto& [t, n] : votes(r)) {
       const Placement cand{r, t};
       const std::size_t carries = p.expected.size() - n;
       if (carries < best.carries || (carries == best.carries && preferred(cand, best.placement))) {
@@ -101,8 +90,80 @@ LowerBound lower_bound_carries(const Problem& p) {
         best.placement = cand;
       }
     }
-  }
   return best;
+}
+
+PlacementVotes::PlacementVotes(const Problem& p) : p_(p) {
+  const Catalog& catalog = p.initial.catalog();
+  class_of_.resize(catalog.size());
+  for (TypeIndex t = 0; t < catalog.size(); ++t)
+    for (const Rotation& a : Rotation::all()) {
+      int least = a.index();
+      for (const Rotation& b : Rotation::all())
+        if (catalog.equivalent(t, a, b)) least = std::min(least, b.index());
+      class_of_[t][static_cast<std::size_t>(a.index())] = least;
+    }
+  by_type_.resize(catalog.size());
+  by_class_.resize(catalog.size() * 24);
+  for (CellIndex i = 0; i < p.initial.size(); ++i) {
+    const Cell& c = p.initial.cell(i);
+    by_type_[c.type].push_back(i);
+    by_class_[c.type * 24 + static_cast<std::size_t>(class_of_[c.type][static_cast<std::size_t>(c.orientation.index())])]
+        .push_back(i);
+  }
+  // Translations take initial positions minus rotated expected ones; a rotated expected
+  // position stays within the largest coordinate of the expected ones, whatever the
+  // rotation, so one box serves all 24 (what falls outside goes to the map's hash table).
+  if (p.initial.size() == 0) return;
+  std::int64_t reach = 0;
+  for (const Cell& e : p.expected.cells())
+    for (int k = 0; k < 3; ++k) reach = std::max(reach, std::abs(e.at[k]));
+  Vec3i lo = p.initial.cell(0).at, hi = lo;
+  for (const Cell& c : p.initial.cells()) {
+    lo = {std::min(lo.x, c.at.x), std::min(lo.y, c.at.y), std::min(lo.z, c.at.z)};
+    hi = {std::max(hi.x, c.at.x), std::max(hi.y, c.at.y), std::max(hi.z, c.at.z)};
+  }
+  // A box of more than a million translations is not worth its clearing: the table takes all.
+  // (In doubles: the library takes any position, and the differences must not overflow.)
+  auto span = [&](int k) { return double(hi[k]) - double(lo[k]) + 2.0 * double(reach) + 1.0; };
+  auto small = [](double v) { return std::abs(v) < 0x1p60; };
+  if (small(double(lo.x) - reach) && small(double(lo.y) - reach) && small(double(lo.z) - reach) &&
+      small(double(hi.x) + reach) && small(double(hi.y) + reach) && small(double(hi.z) + reach) &&
+      span(0) * span(1) * span(2) <= 0x1p20)
+    count_ = PositionMap<std::uint32_t>(lo - Vec3i{reach, reach, reach}, hi + Vec3i{reach, reach, reach}, 0);
+}
+
+std::vector<std::pair<Vec3i, std::size_t>> PlacementVotes::operator()(const Rotation& r, bool type_only) {
+  for (CellIndex e = 0; e < p_.expected.size(); ++e) {
+    const Cell& ec = p_.expected.cell(e);
+    const Vec3i placed = r.apply(ec.at);
+    auto vote = [&](CellIndex i) {
+      const Vec3i t = p_.initial.cell(i).at - placed;
+      const std::uint32_t n = count_.get(t);
+      if (n == 0) touched_.push_back(t);
+      count_.set(t, n + 1);
+    };
+    if (type_only) {
+      for (CellIndex i : by_type_[ec.type]) vote(i);
+    } else if (!ec.id.empty()) {
+      const CellIndex i = p_.initial.find(ec.id);
+      if (i != kNoCell && fills(p_, i, e, r)) vote(i);
+    } else {
+      const Rotation want = r * ec.orientation;
+      for (CellIndex i : by_class_[ec.type * 24 + static_cast<std::size_t>(
+                                       class_of_[ec.type][static_cast<std::size_t>(want.index())])])
+        vote(i);
+    }
+  }
+  std::sort(touched_.begin(), touched_.end());
+  std::vector<std::pair<Vec3i, std::size_t>> out;
+  out.reserve(touched_.size());
+  for (const Vec3i& t : touched_) {
+    out.emplace_back(t, count_.get(t));
+    count_.erase(t);
+  }
+  touched_.clear();
+  return out;
 }
 
 }  // namespace cellsat

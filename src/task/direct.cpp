@@ -99,30 +99,22 @@ std::vector<Placement> candidate_placements(const Problem& p, std::size_t limit)
     out.push_back(Placement{});
     return out;
   }
-  std::map<TypeIndex, std::vector<CellIndex>> initial_by_type;
-  for (CellIndex i = 0; i < p.initial.size(); ++i) initial_by_type[p.initial.cell(i).type].push_back(i);
-  // (carries, rotation, |t|1, t): the order lower_bound_carries breaks ties in.
+  // (carries, rotation, |t|1, t): the order lower_bound_carries breaks ties in, so the
+  // least key is its placement (the identity when nothing fills anything). Keys are
+  // distinct (one per rotation and translation): only the first few need sorting.
   using Key = std::tuple<std::size_t, int, std::int64_t, Vec3i>;
+  PlacementVotes votes(p);
   auto collect = [&](bool type_only) {
     std::vector<Key> keys;
-    std::map<Vec3i, std::size_t> votes;
-    for (const Rotation& r : Rotation::all()) {
-      votes.clear();
-      for (CellIndex e = 0; e < p.expected.size(); ++e) {
-        const Vec3i placed = r.apply(p.expected.cell(e).at);
-        auto it = initial_by_type.find(p.expected.cell(e).type);
-        if (it == initial_by_type.end()) continue;
-        for (CellIndex i : it->second)
-          if (type_only || fills(p, i, e, r)) ++votes[p.initial.cell(i).at - placed];
-      }
-      for (const auto& [t, n] : votes) keys.emplace_back(p.expected.size() - n, r.index(), l1(t), t);
-    }
-    std::sort(keys.begin(), keys.end());
+    for (const Rotation& r : Rotation::all())
+      for (const auto& [t, n] : votes(r, type_only)) keys.emplace_back(p.expected.size() - n, r.index(), l1(t), t);
+    const std::size_t first = std::min(keys.size(), limit + 1);
+    std::partial_sort(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(first), keys.end());
+    keys.resize(first);
     return keys;
   };
-  const LowerBound lb = lower_bound_carries(p);
-  out.push_back(lb.placement);
   std::vector<Key> keys = collect(false);
+  out.push_back(keys.empty() ? Placement{} : Placement{Rotation::from_index(std::get<1>(keys[0])), std::get<3>(keys[0])});
   if (keys.empty()) keys = collect(true);
   for (const Key& k : keys) {
     if (out.size() >= limit) break;
@@ -188,6 +180,8 @@ class Direct {
           if (catalog.equivalent(t, a, b)) least = std::min(least, b.index());
         class_of_[t][static_cast<std::size_t>(a.index())] = least;
       }
+    for (CellIndex d = 0; d < n; ++d) body_hash_ += cell_hash(d, state_.at[d], state_.orientation[d]);
+    no_cut_.assign(n, false);
     // Pinned ids.
     pinned_to_.assign(n, kNoCell);
     for (CellIndex e = 0; e < p.expected.size(); ++e)
@@ -282,8 +276,11 @@ class Direct {
  private:
   bool done(CellIndex c) const {
     const CellIndex e = goal_[c];
-    return state_.at[c] == tpos_[e] &&
-           p_.initial.catalog().equivalent(p_.initial.cell(c).type, state_.orientation[c], trot_[e]);
+    return state_.at[c] == tpos_[e] && orientation_class(c, state_.orientation[c]) == orientation_class(c, trot_[e]);
+  }
+  // c's orientation o up to its type's symmetry (equal classes: equivalent orientations).
+  int orientation_class(CellIndex c, const Rotation& o) const {
+    return class_of_[type_index_[c]][static_cast<std::size_t>(o.index())];
   }
   bool is_target(Vec3i q) const { return target_at_.contains(q); }
   static constexpr Cost kAvoidCost = Cost{1} << 40;
@@ -418,8 +415,9 @@ class Direct {
   }
 
   void push(CellIndex c, Vec3i q, const Rotation& o, TaskPhase phase) {
-    if (visited_.empty()) visited_.insert(hash_after(c, state_.at[c], state_.orientation[c]));
-    visited_.insert(hash_after(c, q, o));
+    if (visited_.empty()) visited_.insert(body_hash_);
+    body_hash_ = hash_after(c, q, o);
+    visited_.insert(body_hash_);
     Task t;
     t.phase = phase;
     t.moves.push_back({c, state_.at[c], q, state_.orientation[c], o});
@@ -610,17 +608,57 @@ class Direct {
         }
       std::sort(spots.begin(), spots.end());
     }
+    // Every candidate's look-ahead would cost a search for articulation points over the
+    // whole body; a bound on its count comes cheaply, so candidates are weighed best bound
+    // first and the weighing stops when no bound left can beat the best count. The bound
+    // (could_move) starts from the cells that could move now and changes only for those
+    // whose goal is beside where the candidate leaves or lands, or whose goal an eviction
+    // keeps empty for the candidate.
+    std::vector<bool> movable(n, false);
+    std::size_t movable_count = 0;
+    for (CellIndex d = 0; d < n; ++d)
+      if (could_move(d)) {
+        movable[d] = true;
+        ++movable_count;
+      }
+    const std::vector<CellIndex> by = filled_by();
+    auto bound = [&](CellIndex c, Vec3i q, const Rotation& o) {
+      std::vector<CellIndex> near_goal;
+      auto add = [&](Vec3i x) {
+        const CellIndex e = target_at_.get(x);
+        if (e != kNoCell && by[e] != c) near_goal.push_back(by[e]);
+      };
+      for (const Vec3i& x : {state_.at[c], q}) {
+        add(x);
+        for (Dir w : kDirs) add(step(x, w));
+      }
+      for (const Eviction& v : evict_)
+        if (known(v) && v.blocked == c) add(v.from);
+      std::sort(near_goal.begin(), near_goal.end());
+      near_goal.erase(std::unique(near_goal.begin(), near_goal.end()), near_goal.end());
+      std::size_t count = movable_count - (movable[c] ? 1 : 0);
+      for (CellIndex d : near_goal) count -= movable[d] ? 1 : 0;
+      with_moved(c, q, o, [&] {
+        for (CellIndex d : near_goal) count += could_move(d) ? 1 : 0;
+      });
+      return count;
+    };
+    std::vector<std::pair<std::size_t, Cand>> cands;  // (bound, candidate)
     for (CellIndex c = 0; c < n; ++c) {
       if (cut_[c] || c == last_cell || (only != kNoCell && c != only)) continue;
       const Vec3i goal_at = tpos_[goal_[c]];
       // The nearest few spots (park there, then on to the goal), each in the first
-      // orientation that is valid: the current, the goal's, then all 24.
+      // orientation that is valid: the current, the goal's, then all 24. A heap, not a
+      // sort: only the first few are taken.
       std::vector<std::pair<std::int64_t, Vec3i>> near;
+      near.reserve(spots.size());
       for (const Vec3i& q : spots) near.push_back({l1(q - state_.at[c]) + l1(goal_at - q), q});
-      std::sort(near.begin(), near.end());
+      const auto nearer = std::greater<std::pair<std::int64_t, Vec3i>>();
+      std::make_heap(near.begin(), near.end(), nearer);
       std::size_t tried = 0;
-      for (const auto& [cost, q] : near) {
-        if (tried >= 4) break;
+      for (auto end = near.end(); end != near.begin() && tried < 4; --end) {
+        std::pop_heap(near.begin(), end, nearer);
+        const auto [cost, q] = *(end - 1);
         if (avoided(c, q) || reserved(q)) continue;
         if (clear != kNoCell && l1(q - state_.at[clear]) <= 1) continue;
         std::optional<Rotation> o;
@@ -639,56 +677,81 @@ class Direct {
         const std::uint64_t h = hash_after(c, q, *o);
         if (visited_.count(h)) continue;  // never back to a body seen before
         ++tried;
-        const auto [unblocked, stuck] = lookahead(c, q, *o);
-        Cand cand{is_target(q), unblocked, stuck, done(c), cost, c, q, *o};
-        if (!best || better(cand, *best)) best = cand;
+        cands.push_back({bound(c, q, *o), Cand{is_target(q), 0, 0, done(c), cost, c, q, *o}});
       }
+    }
+    // Off targets first (a park on a target is of last resort), then by bound.
+    std::sort(cands.begin(), cands.end(), [](const auto& a, const auto& b) {
+      if (a.second.on_target != b.second.on_target) return !a.second.on_target;
+      return a.first > b.first;
+    });
+    for (auto& [most, cand] : cands) {
+      if (best && (cand.on_target != best->on_target || most < best->unblocked)) break;
+      std::tie(cand.unblocked, cand.stuck) = lookahead(cand.c, cand.q, cand.o);
+      if (!best || better(cand, *best)) best = cand;
     }
     if (!best) return false;
     push(best->c, best->q, best->o, TaskPhase::melt);
     return true;
   }
 
-  // A hash of the body (positions and orientations of every cell, up to each type's
-  // symmetry) after c goes to q in o.
-  std::uint64_t hash_after(CellIndex c, Vec3i q, const Rotation& o) const {
-    std::uint64_t h = 0x9E3779B97F4A7C15ull;
-    for (CellIndex d = 0; d < state_.at.size(); ++d) {
-      const Vec3i x = d == c ? q : state_.at[d];
-      const int r = class_of_[p_.initial.cell(d).type][static_cast<std::size_t>(
-          (d == c ? o : state_.orientation[d]).index())];
-      for (std::uint64_t v : {static_cast<std::uint64_t>(x.x), static_cast<std::uint64_t>(x.y),
-                              static_cast<std::uint64_t>(x.z), static_cast<std::uint64_t>(r)}) {
-        h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
-        h *= 0xBF58476D1CE4E5B9ull;
-      }
+  // One cell's share of the body's hash: where it stands and its orientation up to its
+  // type's symmetry.
+  std::uint64_t cell_hash(CellIndex d, Vec3i x, const Rotation& o) const {
+    std::uint64_t h = 0x9E3779B97F4A7C15ull ^ d;
+    for (std::uint64_t v : {static_cast<std::uint64_t>(x.x), static_cast<std::uint64_t>(x.y),
+                            static_cast<std::uint64_t>(x.z), static_cast<std::uint64_t>(orientation_class(d, o))}) {
+      h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+      h *= 0xBF58476D1CE4E5B9ull;
+      h ^= h >> 31;
     }
     return h;
+  }
+  // A hash of the body (positions and orientations of every cell, up to each type's
+  // symmetry) after c goes to q in o: the sum of the cells' shares, so one move updates it
+  // in O(1) (a park weighs thousands of candidates on a 1,024-cell body).
+  std::uint64_t hash_after(CellIndex c, Vec3i q, const Rotation& o) const {
+    return body_hash_ - cell_hash(c, state_.at[c], state_.orientation[c]) + cell_hash(c, q, o);
+  }
+
+  // Runs f with c moved to q in o, then puts c back.
+  template <class F>
+  void with_moved(CellIndex c, Vec3i q, const Rotation& o, const F& f) {
+    const Vec3i from = state_.at[c];
+    const Rotation was = state_.orientation[c];
+    occ_.erase(from);
+    occ_.set(q, c);
+    state_.at[c] = q;
+    state_.orientation[c] = o;
+    f();
+    state_.at[c] = from;
+    state_.orientation[c] = was;
+    occ_.erase(q);
+    occ_.set(from, c);
+  }
+
+  // Whether direct_move could take d to its goal now, its articulation status aside: a
+  // bound of what lookahead counts for d.
+  bool could_move(CellIndex d) const {
+    const CellIndex e = goal_[d];
+    return !done(d) && valid(d, tpos_[e], trot_[e], no_cut_) && !avoided(d, tpos_[e]) && !reserved(tpos_[e]);
   }
 
   // After c moves to q in orientation o: how many direct moves would be valid, and how
   // many cells not in place would be articulation points.
   std::pair<std::size_t, std::size_t> lookahead(CellIndex c, Vec3i q, const Rotation& o) {
-    BodyState s = state_;
-    s.at[c] = q;
-    s.orientation[c] = o;
-    // Evaluate in the hypothetical state.
-    std::swap(state_, s);
-    occ_.erase(s.at[c]);
-    occ_.set(q, c);
-    const std::vector<bool> cut = cut_cells();
     std::size_t count = 0, stuck = 0;
-    for (CellIndex d = 0; d < goal_.size(); ++d) {
-      if (done(d)) continue;
-      if (cut[d]) ++stuck;
-      // The moves direct_move could make: not avoided, not onto a position kept empty.
-      if (d != c && valid(d, tpos_[goal_[d]], trot_[goal_[d]], cut) && !avoided(d, tpos_[goal_[d]]) &&
-          !reserved(tpos_[goal_[d]]))
-        ++count;
-    }
-    occ_.erase(q);
-    occ_.set(s.at[c], c);
-    std::swap(state_, s);
+    with_moved(c, q, o, [&] {
+      const std::vector<bool> cut = cut_cells();
+      for (CellIndex d = 0; d < goal_.size(); ++d) {
+        if (done(d)) continue;
+        if (cut[d]) ++stuck;
+        // The moves direct_move could make: not avoided, not onto a position kept empty.
+        if (d != c && valid(d, tpos_[goal_[d]], trot_[goal_[d]], cut) && !avoided(d, tpos_[goal_[d]]) &&
+            !reserved(tpos_[goal_[d]]))
+          ++count;
+      }
+    });
     return {count, stuck};
   }
 
@@ -708,6 +771,8 @@ class Direct {
   std::vector<Task> tasks_;
   std::string diagnosis_;
   std::unordered_set<std::uint64_t> visited_;  // bodies passed through (hashes)
+  std::uint64_t body_hash_ = 0;                // of the body now (hash_after)
+  std::vector<bool> no_cut_;                   // no articulation point: for could_move
   std::vector<std::array<int, 24>> class_of_;   // by type and orientation index: hash_after's class
   const std::vector<AvoidedMove>& avoid_;
   const std::vector<Eviction>& evict_;
