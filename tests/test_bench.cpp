@@ -20,6 +20,7 @@
 
 #include "cellsat/io.hpp"
 #include "cellsat/problem.hpp"
+#include "cellsat/task.hpp"
 #include "support/run.hpp"
 
 namespace fs = std::filesystem;
@@ -103,6 +104,34 @@ TEST_F(Bench, TaskOnlyPlansNoArm) {
   EXPECT_EQ(j["records"][0]["status"], "not run");
   EXPECT_TRUE(j["records"][0]["motions"].is_null());
   EXPECT_EQ(j["records"][0]["tasks"]["status"], "ok");
+}
+
+// --held-landings plans the direct task layer with hold_on_landing and choose_targets: on
+// random_basic_a the options take 103 tasks against the default's 99, so the record must
+// be the library's own plan with the options, not the default's.
+TEST_F(Bench, HeldLandingsPlanWithTheDirectPlannersOptions) {
+  fs::copy_file(kBench / "random_basic_a.yaml", dir_ / "suite/random_basic_a.yaml");
+  const auto problem = cellsat::io::load_problem((kBench / "random_basic_a.yaml").string());
+  ASSERT_TRUE(problem) << problem.error.to_string();
+  cellsat::DirectPlannerOptions held;
+  held.hold_on_landing = held.choose_targets = true;
+  const cellsat::TaskResult with = cellsat::plan_tasks_direct(*problem, held), without = cellsat::plan_tasks_direct(*problem);
+  ASSERT_TRUE(with && without);
+  ASSERT_NE(with.plan->tasks.size(), without.plan->tasks.size());  // else this test shows nothing
+  for (const bool options : {false, true}) {
+    const Outcome r = bench(std::string("--suite suite --json out.json --no-baseline --task-only --planner direct") +
+                            (options ? " --held-landings" : ""));
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    const json j = read_json("out.json");
+    int seen = 0;
+    for (const json& rec : j["records"]) {
+      if (rec["case"] != "random_basic_a") continue;
+      ++seen;
+      EXPECT_EQ(rec["tasks"]["tasks"].get<std::size_t>(), (options ? with : without).plan->tasks.size()) << options;
+    }
+    EXPECT_EQ(seen, 1) << r.out;
+  }
+  EXPECT_EQ(bench("--suite suite --held-landings --update-baseline").status, 2);
 }
 
 TEST_F(Bench, BaselineVerdicts) {

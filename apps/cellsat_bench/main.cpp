@@ -785,6 +785,10 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? kOk : kBadInput;
   }
+  if (a.held_landings && a.update_baseline) {
+    std::cerr << "cellsat_bench: --held-landings and --update-baseline: the baseline holds the default planners' counts\n";
+    return kBadInput;
+  }
   if (a.no_baseline && a.update_baseline) {
     std::cerr << "cellsat_bench: --no-baseline and --update-baseline contradict each other\n";
     return kBadInput;
