@@ -118,6 +118,10 @@ TEST(Lattice, EquivalenceClasses) {
       int same = 0;
       for (const Rotation& b : Rotation::all()) {
         EXPECT_EQ(c.equivalent(t, a, b), c.equivalent(t, b, a));
+        // The class numbers (the planners' test of equivalence, and their bodies' hash)
+        // agree with equivalence itself.
+        const std::array<int, 24> cls = c.orientation_classes(t);
+        EXPECT_EQ(c.equivalent(t, a, b), cls[static_cast<std::size_t>(a.index())] == cls[static_cast<std::size_t>(b.index())]);
         if (c.equivalent(t, a, b)) {
           ++same;
           // Equivalent orientations put the functional faces in the same world places.

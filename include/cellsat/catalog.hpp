@@ -1,6 +1,7 @@
 // Cell types (DESIGN §2): a class and the local faces that carry no standard interface.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -76,6 +77,19 @@ class Catalog {
   // of t: a = b * s for some s in the group (s acts on local axes).
   bool equivalent(TypeIndex t, const Rotation& a, const Rotation& b) const {
     return types_[t].is_symmetry(b.inverse() * a);
+  }
+  // Each orientation of type t (by index) as the least index of the orientations
+  // equivalent to it: two orientations are equivalent exactly when their classes are equal
+  // (the classes are the cosets a * G of the symmetry group G).
+  std::array<int, 24> orientation_classes(TypeIndex t) const {
+    std::array<int, 24> least{};
+    for (const Rotation& a : Rotation::all()) {
+      int l = a.index();
+      for (const Rotation& b : Rotation::all())
+        if (equivalent(t, a, b)) l = std::min(l, b.index());
+      least[static_cast<std::size_t>(a.index())] = l;
+    }
+    return least;
   }
 
   // Where a catalog came from: "default" or the file's path (used to tell whether two

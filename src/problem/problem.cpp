@@ -95,14 +95,7 @@ LowerBound lower_bound_carries(const Problem& p) {
 
 PlacementVotes::PlacementVotes(const Problem& p) : p_(p) {
   const Catalog& catalog = p.initial.catalog();
-  class_of_.resize(catalog.size());
-  for (TypeIndex t = 0; t < catalog.size(); ++t)
-    for (const Rotation& a : Rotation::all()) {
-      int least = a.index();
-      for (const Rotation& b : Rotation::all())
-        if (catalog.equivalent(t, a, b)) least = std::min(least, b.index());
-      class_of_[t][static_cast<std::size_t>(a.index())] = least;
-    }
+  for (TypeIndex t = 0; t < catalog.size(); ++t) class_of_.push_back(catalog.orientation_classes(t));
   by_type_.resize(catalog.size());
   by_class_.resize(catalog.size() * 24);
   for (CellIndex i = 0; i < p.initial.size(); ++i) {

@@ -171,15 +171,7 @@ class Direct {
     for (CellIndex i = 0; i < n; ++i) type_index_.push_back(p.initial.cell(i).type);
     // For the bodies seen: each orientation of each type as the least index among those
     // its symmetry makes equivalent, so a cell turned only by its symmetry is the same body.
-    const Catalog& catalog = p.initial.catalog();
-    class_of_.resize(catalog.size());
-    for (TypeIndex t = 0; t < catalog.size(); ++t)
-      for (const Rotation& a : Rotation::all()) {
-        int least = a.index();
-        for (const Rotation& b : Rotation::all())
-          if (catalog.equivalent(t, a, b)) least = std::min(least, b.index());
-        class_of_[t][static_cast<std::size_t>(a.index())] = least;
-      }
+    for (TypeIndex t = 0; t < types.size(); ++t) class_of_.push_back(types.orientation_classes(t));
     for (CellIndex d = 0; d < n; ++d) body_hash_ += cell_hash(d, state_.at[d], state_.orientation[d]);
     no_cut_.assign(n, false);
     // Pinned ids.
