@@ -116,7 +116,8 @@ PlacementVotes::PlacementVotes(const Problem& p) : p_(p) {
     lo = {std::min(lo.x, c.at.x), std::min(lo.y, c.at.y), std::min(lo.z, c.at.z)};
     hi = {std::max(hi.x, c.at.x), std::max(hi.y, c.at.y), std::max(hi.z, c.at.z)};
   }
-  // A box of more than a million translations is not worth its clearing: the table takes all.
+  // A box of more than a million translations is not worth allocating (a body spread far
+  // apart has few votes in a vast box): the hash table takes them all then.
   // (In doubles: the library takes any position, and the differences must not overflow.)
   auto span = [&](int k) { return double(hi[k]) - double(lo[k]) + 2.0 * double(reach) + 1.0; };
   auto small = [](double v) { return std::abs(v) < 0x1p60; };
