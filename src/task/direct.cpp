@@ -160,14 +160,13 @@ class Direct {
     // Each cell's interface faces in the world, by orientation: interface() is asked for
     // every face of every cell the look-ahead's articulation-point search visits.
     const Catalog& types = p.initial.catalog();
+    // (The interface faces are those not functional: in the world, the complement of the
+    // rotated functional faces.)
     world_faces_.resize(types.size());
     for (TypeIndex t = 0; t < types.size(); ++t)
-      for (const Rotation& o : Rotation::all()) {
-        std::uint8_t mask = 0;
-        for (Dir w : kDirs)
-          if (types.type(t).has_interface(o.inverse().apply(w))) mask |= static_cast<std::uint8_t>(1u << static_cast<int>(w));
-        world_faces_[t][static_cast<std::size_t>(o.index())] = mask;
-      }
+      for (const Rotation& o : Rotation::all())
+        world_faces_[t][static_cast<std::size_t>(o.index())] =
+            static_cast<std::uint8_t>(~rotate_faces(types.type(t).functional, o) & 0x3Fu);
     for (CellIndex i = 0; i < n; ++i) type_index_.push_back(p.initial.cell(i).type);
     // For the bodies seen: each orientation of each type as the least index among those
     // its symmetry makes equivalent, so a cell turned only by its symmetry is the same body.
@@ -305,7 +304,7 @@ class Direct {
   }
   const CellType& type_of(CellIndex c) const { return p_.initial.type_of(c); }
   bool interface(CellIndex c, const Rotation& o, Dir world) const {
-    return (world_faces_[type_index_[c]][static_cast<std::size_t>(o.index())] >> static_cast<int>(world)) & 1u;
+    return (world_faces_[type_index_[c]][static_cast<std::size_t>(o.index())] & bit(world)) != 0;
   }
 
   // The articulation points of the body as state_ and occ_ hold it (connections: faces
