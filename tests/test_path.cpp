@@ -783,6 +783,40 @@ TEST(Path, CarryRoutePassesVerify) {
   EXPECT_EQ(r2.evaluations, 0u);
 }
 
+// The oracle answers whether the body holds without a carried cell and after it lands once
+// per landing (MotionOracle::check_landing_body), whatever the base, grip or posture that
+// asks. The property: that answer is not reused for what does depend on them. A grip whose
+// end would face a cell after landing is refused after another grip asked for the same
+// landing, and the answers do not depend on which asks first. The postures are not docked,
+// so every request ends before any motion: the answers are the body checks' alone.
+TEST(Path, LandingBodyCheckIsSharedOnlyWhereItMayBe) {
+  // A row of four with cells above both ends of the landing [1, 0, 1]: c30 lands between
+  // c01 and c21, its +x grip then facing c21, its +z grip facing nothing.
+  std::vector<Cell> cells = block(4, 1);
+  cells.push_back(make_cell("c01", "power", {0, 0, 1}));
+  cells.push_back(make_cell("c21", "power", {2, 0, 1}));
+  const Configuration body = make_body(cells);
+  const Site base = site("c00", Dir::ny), up = site("c30", Dir::pz), side = site("c30", Dir::px);
+  const Joints zero = Joints::Zero();
+  for (bool up_first : {true, false}) {
+    MotionOracle o(body);
+    const auto ask = [&](const Site& grip) { return o.carry(base, grip, {1, 0, 1}, Rotation{}, zero); };
+    const StepOutcome first = ask(up_first ? up : side), second = ask(up_first ? side : up);
+    const StepOutcome& by_up = up_first ? first : second;
+    const StepOutcome& by_side = up_first ? second : first;
+    EXPECT_NE(by_up.reason.find("start posture is not docked"), std::string::npos) << by_up.reason;
+    EXPECT_EQ(by_side.failure, PathFailure::invalid_request);
+    EXPECT_NE(by_side.reason.find("faces a cell"), std::string::npos) << by_side.reason;
+    EXPECT_EQ(o.stats().evaluations, 0u);
+    // A landing that breaks the body is refused the same way from every base.
+    const StepOutcome breaks = o.carry(base, site("c10", Dir::py), {3, 0, 1}, Rotation{}, zero);
+    const StepOutcome again = o.carry(site("c30", Dir::ny), site("c10", Dir::py), {3, 0, 1}, Rotation{}, zero);
+    EXPECT_EQ(breaks.failure, PathFailure::body_breaks) << breaks.reason;
+    EXPECT_EQ(again.failure, PathFailure::body_breaks) << again.reason;
+    EXPECT_EQ(again.reason, breaks.reason);
+  }
+}
+
 // Lazy crawls (RouteOptions::lazy_crawls, experimental): crawl edges are taken on trust and
 // only a route's own crawls are evaluated, when it reaches its goal. The property: lazy
 // crawl and carry routes pass the verifier and are continuous (each crawl evaluated from the

@@ -207,6 +207,8 @@ class MotionOracle {
                        const Rotation& orientation, const Joints& start, std::uint64_t seed);
   StepOutcome evaluate_carry(const Site& base, const Site& grip, const std::vector<CellIndex>& group, Vec3i at,
                              const Rotation& orientation, const Joints& start, std::uint64_t seed);
+  std::optional<StepOutcome> check_landing_body(const std::vector<CellIndex>& group, const std::vector<bool>& in_group,
+                                                const std::vector<MovedCell>& moved, const std::string& what) const;
 
   Configuration body_;
   ArmModel arm_;
@@ -227,6 +229,8 @@ class MotionOracle {
     bool docks = true;
     std::vector<std::string> met;  // when not: the body cells its dock lines met
   };
+  // check_landing_body's answers, by group (indices) and landing: nullopt, the body holds.
+  std::map<std::string, std::optional<StepOutcome>> body_checks_;
   std::map<std::string, LandingDocks> docks_;  // landing_docks_from, by carry key (start zero)
   std::map<std::string, std::size_t> landings_met_;
   // hops_to's graph, built on first use: for each site index, the free sites linked to it.

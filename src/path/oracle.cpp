@@ -540,6 +540,33 @@ StepOutcome MotionOracle::evaluate_crawl(const Site& base, const Site& from, con
   return o;
 }
 
+// The body's part of a carry's validity: the group hangs together, the body holds without
+// it and after it lands at `moved`. nullopt: it does.
+std::optional<StepOutcome> MotionOracle::check_landing_body(const std::vector<CellIndex>& group,
+                                                            const std::vector<bool>& in_group,
+                                                            const std::vector<MovedCell>& moved,
+                                                            const std::string& what) const {
+  if (group.size() != 1) {
+    std::vector<bool> outside(body_.size(), true);
+    for (CellIndex i : group) outside[i] = false;
+    CellIndex count = 0;
+    body_.components(outside, &count);
+    if (count != 1) return fail(PathFailure::invalid_request, "the group's cells are not connected among themselves");
+  }
+  if (!body_.is_connected(in_group)) return fail(PathFailure::body_breaks, "without " + what + " the body falls apart");
+  Configuration after(body_.catalog_ptr());
+  for (CellIndex i = 0; i < body_.size(); ++i)
+    if (!in_group[i] && after.add(body_.cell(i))) return fail(PathFailure::invalid_request, "the body overlaps itself");
+  for (std::size_t k = 0; k < group.size(); ++k) {
+    Cell c = body_.cell(group[k]);
+    c.at = moved[k].at;
+    c.orientation = moved[k].orientation;
+    if (after.add(std::move(c))) return fail(PathFailure::invalid_request, "the landing overlaps a cell");
+  }
+  if (auto d = after.validate(false)) return fail(PathFailure::body_breaks, "after landing " + what + ": " + d->message);
+  return std::nullopt;
+}
+
 // The group `group` (indices; group[0] the reference, landing at `at` in `orientation`)
 // moves rigidly with the end docked at `grip` (on one of its cells). One cell: a carry.
 StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, const std::vector<CellIndex>& group,
@@ -585,28 +612,21 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
     moved.push_back(MovedCell{c.id, p, r});
   }
   if (!moves) return fail(PathFailure::invalid_request, "the carry moves nothing");
-  {
-    if (!single) {
-      std::vector<bool> outside(body_.size(), true);
-      for (CellIndex i : group) outside[i] = false;
-      CellIndex count = 0;
-      body_.components(outside, &count);
-      if (count != 1) return fail(PathFailure::invalid_request, "the group's cells are not connected among themselves");
-    }
-    if (!body_.is_connected(in_group)) return fail(PathFailure::body_breaks, "without " + what + " the body falls apart");
-    Configuration after(body_.catalog_ptr());
-    for (CellIndex i = 0; i < body_.size(); ++i)
-      if (!in_group[i] && after.add(body_.cell(i))) return fail(PathFailure::invalid_request, "the body overlaps itself");
-    for (std::size_t k = 0; k < group.size(); ++k) {
-      Cell c = body_.cell(group[k]);
-      c.at = moved[k].at;
-      c.orientation = moved[k].orientation;
-      if (after.add(std::move(c))) return fail(PathFailure::invalid_request, "the landing overlaps a cell");
-    }
-    if (auto d = after.validate(false)) return fail(PathFailure::body_breaks, "after landing " + what + ": " + d->message);
-    if (after.occupied(moving_end))
-      return fail(PathFailure::invalid_request, "after landing the grip face faces a cell");
-  }
+  // Whether the body holds together without the group and after it lands depends on the
+  // group and its landing alone, not on the base, the grip or the start posture: a search
+  // asks it again for every base and posture it tries, so it is answered once.
+  std::string body_key;
+  for (CellIndex i : group) body_key += std::to_string(i) + ",";
+  body_key += "|" + to_string(at) + "|" + std::to_string(orientation.index());
+  auto checked = body_checks_.find(body_key);
+  if (checked == body_checks_.end())
+    checked = body_checks_.emplace(std::move(body_key), check_landing_body(group, in_group, moved, what)).first;
+  if (checked->second) return *checked->second;
+  const CellIndex facing = body_.at(moving_end);
+  const bool end_faces_cell =
+      (facing != kNoCell && !in_group[facing]) ||
+      std::any_of(moved.begin(), moved.end(), [&](const MovedCell& m) { return m.at == moving_end; });
+  if (end_faces_cell) return fail(PathFailure::invalid_request, "after landing the grip face faces a cell");
   const Vec3i bat = body_.cell(b).at;
   const Eigen::Isometry3d B = site_frame(bat, base.face);
   const Eigen::Isometry3d end_start = B * forward_end(arm_, start);
