@@ -158,10 +158,9 @@ class Direct {
     for (CellIndex e = 0; e < p.expected.size(); ++e) target_at_.set(tpos_[e], e);
     for (CellIndex i = 0; i < n; ++i) occ_.set(state_.at[i], i);
     // Each cell's interface faces in the world, by orientation: interface() is asked for
-    // every face of every cell the look-ahead's articulation-point search visits.
+    // every face of every cell the look-ahead's articulation-point search visits. They are
+    // the faces not functional, so the complement of the rotated functional faces.
     const Catalog& types = p.initial.catalog();
-    // (The interface faces are those not functional: in the world, the complement of the
-    // rotated functional faces.)
     world_faces_.resize(types.size());
     for (TypeIndex t = 0; t < types.size(); ++t)
       for (const Rotation& o : Rotation::all())
