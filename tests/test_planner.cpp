@@ -622,6 +622,55 @@ TEST(Planner, ARePlanThatLearnsGoesOn) {
   EXPECT_NE(r.fallback.find("'c15' for 'c0'"), std::string::npos) << r.fallback;
 }
 
+// Where the paper's plan of the whole problem stalls too, the direct task planner goes on
+// from there (the fallback's third step, docs/planners.md): the paper's intermediate is
+// sorted and part grown, and what stops the paper there (a grow carry no base can set down
+// beside the intermediate) is what the direct planner's evictions and re-plans are for.
+// Case 7 of 17-32 cells (24 cells): the direct plans stall at a melt carry, the paper's
+// planner goes on from there and fails, then plans the whole problem and fails at its task
+// 54 ('c8': every dock line meets 'c15', the intermediate's last cell); before 2026-12-25
+// that ended in `no route`. Now the direct task planner finishes it, and the plan verifies.
+// (Release suite only, about 80 s.)
+TEST(Planner, APaperPlanThatStallsIsFinishedByTheDirectPlanner) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "a 24-cell end-to-end plan runs in the Release suite only";
+#endif
+  const PlanResult r = plan_direct_case(17, 32, 7);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r.fallback.find("the paper's planner planned the whole problem as far as its task"), std::string::npos)
+      << r.fallback;
+  EXPECT_NE(r.fallback.find("the direct task planner went on from there"), std::string::npos) << r.fallback;
+}
+
+// A stop (or a time limit) names the stage planning was in: the task counts start again
+// with the direct planner's second attempt and with each plan of the whole problem, so
+// "after 0 of 36 tasks" alone read as if nothing had been done (case 5 of 33-64 cells, at
+// 60 s). Case 7 of 17-32 cells: its first attempt stalls at task 32; stopped as soon as a
+// report's index falls (the second attempt has begun), the message says so. (Release
+// suite only, about 10 s.)
+TEST(Planner, AStopNamesTheStageOfPlanning) {
+#ifdef CELLSAT_SANITIZED
+  GTEST_SKIP() << "a 24-cell end-to-end plan runs in the Release suite only";
+#endif
+  const std::optional<Problem> p = campaign_case(17, 32, 7);
+  ASSERT_TRUE(p);
+  PlanOptions po;
+  po.planner = "direct";
+  po.seed = 8;
+  std::size_t highest = 0;
+  bool restarted = false;
+  po.progress = [&](const TaskProgress& t) {
+    restarted = restarted || t.index < highest;
+    highest = std::max(highest, t.index);
+  };
+  po.stop = [&] { return restarted; };
+  const PlanResult r = plan(*p, po);
+  EXPECT_EQ(r.status, PlanStatus::stopped) << r.message;
+  EXPECT_NE(r.message.find("tasks, in the direct planner's second attempt (from the start, with the landing filter)"),
+            std::string::npos)
+      << r.message;
+}
+
 // The direct task planner's next move after a park does not undo it: the park made room
 // for another cell, and the nearest move (from where the arm just set the cell down) was
 // most often the parked cell going straight back. Case 6 of

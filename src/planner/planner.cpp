@@ -157,6 +157,9 @@ class Planner {
     const bool direct = opt_.planner == "direct";
     std::optional<PlanResult> failure;
     std::string first_attempt;  // why the first attempt stalled, when it did
+    // Where planning is, for a time limit or a stop: the task counts start again with each
+    // attempt and each plan of the whole problem, so a count alone would mislead.
+    std::string stage;
     // The re-plans of one attempt (below) need the body where it stands.
     const auto here = [&] {
       Problem h;
@@ -170,33 +173,20 @@ class Planner {
     const auto going_on = [&] {
       return failure && failure->status == PlanStatus::no_route && direct && !stopped_ && !timed_out_;
     };
-    for (int attempt = 0; attempt < (direct && !opt_.route.landing_filter ? 2 : 1); ++attempt) {
-      if (attempt > 0) {
-        first_attempt = failure->message;
-        at = initial;
-        out.steps.clear();
-        out.placement = tp.placement;
-        r.tasks_done = 0;
-        r.tasks_total = tp.tasks.size();
-        unroutable_.clear();
-        failed_searches_.clear();
-        evictions_.clear();
-        evictions_planned_ = 0;
-      }
-      ro_.landing_filter = opt_.route.landing_filter || attempt > 0;
-      failure = route_tasks(tp, at, out, r, direct);
-      // When the direct tasks left have no route in any order (each refused or failed), the
-      // direct task planner plans again from the body as it stands (its cells in place stay),
-      // as long as each new plan gets some task routed or its failures teach something.
-      // A re-plan from a body that an earlier re-plan of this attempt started from, with
-      // nothing learned since, ends them: the next plan would be the same one. (Learned: a
-      // move to avoid, a cell to move aside. The task planner is deterministic and what is
-      // known only grows, so the sizes tell.) With something learned the plan differs, so a
-      // re-plan that routes nothing but learns goes on too: case 9 of 17-32 cells moved a
-      // cell aside to parks where no base could set it down, and its attempt ended after 1
-      // task; now it plans without the fallback. Ending at any body met again instead took
-      // case 1 of 17-32 cells from 346 motions to 245, but case 10 from 229 to 479 and the
-      // 8-16-cell campaign from 2781 to 2883 (docs/planners.md).
+    // When the direct tasks left have no route in any order (each refused or failed), the
+    // direct task planner plans again from the body as it stands (its cells in place stay),
+    // as long as each new plan gets some task routed or its failures teach something.
+    // A re-plan from a body that an earlier re-plan of this attempt started from, with
+    // nothing learned since, ends them: the next plan would be the same one. (Learned: a
+    // move to avoid, a cell to move aside. The task planner is deterministic and what is
+    // known only grows, so the sizes tell.) With something learned the plan differs, so a
+    // re-plan that routes nothing but learns goes on too: case 9 of 17-32 cells moved a
+    // cell aside to parks where no base could set it down, and its attempt ended after 1
+    // task; now it plans without the fallback. Ending at any body met again instead took
+    // case 1 of 17-32 cells from 346 motions to 245, but case 10 from 229 to 479 and the
+    // 8-16-cell campaign from 2781 to 2883 (docs/planners.md).
+    // Returns how many plans it made.
+    const auto replan_from_here = [&] {
       struct ReplanStart {
         BodyState body;
         std::size_t known;  // moves avoided and evictions, when it started
@@ -227,6 +217,22 @@ class Planner {
         failure = route_tasks(*again.plan, at, out, r, true);
         if (r.tasks_done == before && known() == known_before) break;
       }
+      return replans;
+    };
+    for (int attempt = 0; attempt < (direct && !opt_.route.landing_filter ? 2 : 1); ++attempt) {
+      if (attempt > 0) {
+        first_attempt = failure->message;
+        at = initial;
+        out.steps.clear();
+        out.placement = tp.placement;
+        r.tasks_done = 0;
+        r.tasks_total = tp.tasks.size();
+        forget_learned();
+        stage = "the direct planner's second attempt (from the start, with the landing filter)";
+      }
+      ro_.landing_filter = opt_.route.landing_filter || attempt > 0;
+      failure = route_tasks(tp, at, out, r, direct);
+      const std::size_t replans = replan_from_here();
       if (!failure) {
         std::string how;
         if (replans > 0) {
@@ -255,6 +261,7 @@ class Planner {
       if (TaskResult rest = plan_tasks_paper(here()); rest) {
         r.tasks_total = r.tasks_done + rest.plan->tasks.size();
         out.placement = rest.plan->placement;
+        stage = "the paper's planner, going on from where the direct plans stalled";
         failure = route_tasks(*rest.plan, at, out, r);
       }
       if (failure && failure->status == PlanStatus::no_route && !stopped_ && !timed_out_) {
@@ -266,7 +273,25 @@ class Planner {
           r.tasks_done = 0;
           r.tasks_total = all.plan->tasks.size();
           r.fallback = "the direct plan's " + first_failure + "; the paper's planner planned the whole problem";
+          stage = "the paper's planner, planning the whole problem from the start";
           failure = route_tasks(*all.plan, at, out, r);
+          // Where the paper's plan stalls too (a grow carry that no base can set down beside
+          // the intermediate, say), the direct task planner goes on from there, with its
+          // re-plans and evictions: the body is sorted then, and part grown. If that fails as
+          // well, the paper plan's failure is the one reported.
+          if (going_on() && r.tasks_done > 0) {
+            const PlanResult paper_failure = *failure;
+            forget_learned();
+            const std::size_t paper_tasks = r.tasks_done;
+            stage = "the direct task planner, going on from where the paper's plan stalled";
+            const std::size_t replans = replan_from_here();
+            if (!failure)
+              r.fallback += " as far as its " + paper_failure.message + ", after " + std::to_string(paper_tasks) +
+                            " tasks; the direct task planner went on from there (" + std::to_string(replans) +
+                            (replans == 1 ? " plan)" : " plans)");
+            else if (failure->status == PlanStatus::no_route)
+              failure = paper_failure;
+          }
         }
       } else if (!failure) {
         r.fallback = "the direct plan's " + first_failure + "; the paper's planner went on from there";
@@ -293,7 +318,8 @@ class Planner {
       r.status = stopped ? PlanStatus::stopped : PlanStatus::time_limit;
       r.message = (stopped ? std::string("stopped") : "the time limit of " + seconds_text(opt_.time_limit_s) +
                                                           " s passed") +
-                  " after " + std::to_string(r.tasks_done) + " of " + std::to_string(r.tasks_total) + " tasks";
+                  " after " + std::to_string(r.tasks_done) + " of " + std::to_string(r.tasks_total) + " tasks" +
+                  (stage.empty() ? "" : ", in " + stage);
       return r;
     }
 
@@ -497,6 +523,15 @@ class Planner {
       pending = std::move(later);
     }
     return std::nullopt;
+  }
+
+  // What the re-plans learned (moves to avoid, cells to move aside) and the failed searches
+  // remembered: forgotten when planning starts again from another body.
+  void forget_learned() {
+    unroutable_.clear();
+    failed_searches_.clear();
+    evictions_.clear();
+    evictions_planned_ = 0;
   }
 
   // The cell in the way of the last route (last_route_.stuck_on), if there is one, is moved
