@@ -25,6 +25,18 @@ done
 
 bash scripts/setup.sh --tests "$@"
 
+# ctest starts the tests it knows to be long first, from its cost data; a fresh build dir
+# has none, and then sat128's paper plan (about 8 minutes) started two thirds of the way
+# through and package.add_subdirectory (both cores) only after it. The committed costs
+# (seconds in Release, tests/ctest-costs.txt) stand in until ctest has measured its own;
+# package.add_subdirectory is listed above sat128 (600, not its 87 s) so that it runs
+# first, on both cores, and sat128 then runs beside all the rest.
+costs="$build_dir/Testing/Temporary/CTestCostData.txt"
+if [ ! -f "$costs" ]; then
+  mkdir -p "$(dirname "$costs")"
+  cp tests/ctest-costs.txt "$costs"
+fi
+
 # --no-tests=error: an empty suite (say, test discovery broke) is a failure, not a pass.
 status=0
 ctest --test-dir "$build_dir" --output-on-failure --no-tests=error \
