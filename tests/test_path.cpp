@@ -705,6 +705,70 @@ TEST(Path, SmallerBudgetsOnlyCutSearchesShort) {
             << " routed), each as with 3000 evaluations; " << cut << " used them all\n";
 }
 
+// A restarted oracle answers as a new one: the planner keeps a task's oracle for the tasks
+// tried after it in the same body (MotionOracle::restart), so a search after a restart must
+// route, count and name the cells in its way exactly as the same search in a new oracle of
+// that body and seed, whatever an earlier search asked; only what it costs in time may
+// differ (evaluations it finds answered are not planned again, stats().reused). Checked on
+// pairs of random carries in one body from one arm state with the planner's budgets: the
+// second after the first, then again, against a new oracle; and the search made again
+// reuses every evaluation of its oracle.
+TEST(Path, ARestartedOracleAnswersAsANewOne) {
+  std::mt19937_64 rng(test_args::seed(0x5e57a7ull));
+  const int cases = test_args::cases(30);
+  int compared = 0;
+  std::size_t reused = 0, evaluations = 0;
+  const auto same_route = [](const Route& x, const Route& y) {
+    if (x.failure != y.failure || x.reason != y.reason || x.evaluations != y.evaluations ||
+        x.cache_hits != y.cache_hits || x.parks != y.parks || x.steps.size() != y.steps.size())
+      return false;
+    for (std::size_t i = 0; i < x.steps.size(); ++i) {
+      const Step &a = x.steps[i], &b = y.steps[i];
+      if (!(a.op == b.op && a.base == b.base && a.from == b.from && a.to == b.to && a.joints.q == b.joints.q))
+        return false;
+    }
+    return true;
+  };
+  const auto same_counts = [](const MotionOracle& x, const MotionOracle& y) {
+    const OracleStats &a = x.stats(), &b = y.stats();
+    return a.evaluations == b.evaluations && a.cache_hits == b.cache_hits && a.dock_rejections == b.dock_rejections &&
+           a.reach_rejections == b.reach_rejections && x.carries_stuck_on() == y.carries_stuck_on() &&
+           x.landings_met() == y.landings_met();
+  };
+  for (int c = 0; c < cases; ++c) {
+    const auto first = random_carry(rng, c);
+    auto second = random_carry(rng, c);  // the same body (c picks it), another carry
+    if (!first || !second) continue;
+    // From where the first one started, as the planner's searches in one body do.
+    if (first->start.sites[0].cell == second->held || first->start.sites[1].cell == second->held) continue;
+    second->start = first->start;
+    RouteOptions opt;
+    opt.max_parks = 3;
+    opt.max_evaluations = 3000;
+    opt.landing_filter = c % 2 == 0;
+    const Configuration body = make_body(second->cells);
+    MotionOracle kept(body, {}, {}, 9), fresh(body, {}, {}, 9);
+    plan_carry(kept, first->start, first->held, first->at, Rotation{}, opt);
+    kept.restart();
+    const Route r = plan_carry(kept, second->start, second->held, second->at, Rotation{}, opt);
+    const Route expected = plan_carry(fresh, second->start, second->held, second->at, Rotation{}, opt);
+    ++compared;
+    EXPECT_TRUE(same_route(r, expected)) << "case " << c << ": " << r.reason << " | " << expected.reason;
+    EXPECT_TRUE(same_counts(kept, fresh)) << "case " << c;
+    reused += kept.stats().reused;
+    evaluations += kept.stats().evaluations;
+    kept.restart();
+    const Route again = plan_carry(kept, second->start, second->held, second->at, Rotation{}, opt);
+    EXPECT_TRUE(same_route(again, expected)) << "case " << c << ", made again";
+    EXPECT_TRUE(same_counts(kept, fresh)) << "case " << c << ", made again";
+    EXPECT_EQ(kept.stats().reused, kept.stats().evaluations) << "case " << c << ", made again";
+  }
+  EXPECT_GT(compared, 0);
+  EXPECT_GT(reused, 0u);
+  std::cout << "[ path     ] restarted oracles: " << compared << " searches as in a new oracle; " << reused << " of "
+            << evaluations << " evaluations answered from the search before\n";
+}
+
 TEST(Path, BudgetAndStopAreHonoured) {
   const std::vector<Cell> cells = block(4, 4);
   MotionOracle o(make_body(cells));

@@ -75,6 +75,9 @@ struct OracleStats {
   std::size_t cache_hits = 0;         // queries answered from the cache
   std::size_t reach_rejections = 0;   // queries the reach table (or a cheap check) answered
   std::size_t dock_rejections = 0;    // crawls and carries refused: their dock failed from another start
+  // Evaluations (counted above too) whose answer an earlier search of the same oracle had
+  // paid for (MotionOracle::restart): answered without planning the motion again.
+  std::size_t reused = 0;
 };
 
 // Crawl targets per end MotionOracle::can_crawl tries before it calls an arm boxed in.
@@ -101,6 +104,14 @@ class MotionOracle {
   const std::shared_ptr<const ReachTable>& shared_reach() const { return reach_; }
   std::uint64_t seed() const { return seed_; }
   const OracleStats& stats() const { return stats_; }
+  // Starts another search of the same body: from here on the oracle counts, reports and
+  // answers as a new oracle of the same body, arm, options and seed would (stats, the cells
+  // carries_stuck_on() and landings_met() name, which dock failures refuse a step), but an
+  // answer an earlier search paid an evaluation for is not planned again. Each edge's
+  // answer depends on its key and the seed alone, so only the time differs: a planner
+  // whose tasks fail in one body, one after another from the same arm state, keeps its
+  // oracle for them.
+  void restart();
   // The body cells that stopped carries leaving: for each cell id, how many carry
   // evaluations of this oracle failed because every candidate's separate phase (the carried
   // cell or a link backing out) met that cell. A planner can move such a cell out of the way.
@@ -200,7 +211,13 @@ class MotionOracle {
   StepOutcome reevaluate(const Step& step, const Joints& start, CandidatePick pick);
 
  private:
-  const StepOutcome& remember(std::string key, StepOutcome outcome);
+  // A crawl's or carry's answer by its key, computed by `compute` when this search has not
+  // asked it (restart).
+  template <class F>
+  const StepOutcome& ask(std::string key, F&& compute);
+  // The dock failure known in this search by that key, or null.
+  const StepOutcome* known_dock_failure(const std::string& dock) const;
+  void learn_dock_failure(const std::string& dock, const StepOutcome& outcome);
   StepOutcome evaluate_crawl(const Site& base, const Site& from, const Site& to, const Joints& start,
                              std::uint64_t seed);
   StepOutcome carry_of(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,
@@ -217,14 +234,34 @@ class MotionOracle {
   std::shared_ptr<const ReachTable> reach_;
   double reach_radius_ = 0.0;
   std::unique_ptr<CollisionWorld> world_;  // the whole body; a carry removes its cell and restores it
-  std::map<std::string, StepOutcome> cache_;
+  // An answer, with what asking it cost the search that computed it: a later search
+  // (restart) that asks it pays the same again in its counts, or is refused by a dock
+  // failure it knows by then, as a new oracle would be.
+  struct Known {
+    StepOutcome outcome;
+    std::size_t search = 0;      // the search that asked it last
+    std::string dock;            // the dock failure its path looks up (empty: it ended before)
+    bool rejected = false;       // answered by that dock failure
+    bool taught = false;         // its failure taught that dock failure
+    bool evaluated = false;      // it cost a motion evaluation
+    bool reach_rejected = false;
+    std::string stuck_on;        // a carry that failed backing out: the cell it met
+  };
+  std::map<std::string, Known> cache_;
+  Known* recording_ = nullptr;   // the answer being computed (ask), which the evaluations fill in
+  std::size_t search_ = 0;       // restarts so far
   OracleStats stats_;
   std::map<std::string, std::size_t> stuck_on_;
   // Crawls whose dock failed whatever the start (no docking solution, or each one's dock line
   // unreachable or meeting the body), by base and target site: a crawl there from any other
   // start posture fails the same way, so it is answered without an evaluation. Carries the
-  // same, by base, grip, landing and the end's roll there (the grip's docking key).
-  std::map<std::string, StepOutcome> dock_fails_;
+  // same, by base, grip, landing and the end's roll there (the grip's docking key). Each
+  // known in the search that learned it (and later ones that learn it again).
+  struct DockFailure {
+    StepOutcome outcome;
+    std::size_t search = 0;
+  };
+  std::map<std::string, DockFailure> dock_fails_;
   struct LandingDocks {
     bool docks = true;
     std::vector<std::string> met;  // when not: the body cells its dock lines met

@@ -353,52 +353,108 @@ bool dock_fails_anywhere(MotionFailure f) {
 
 }  // namespace
 
-const StepOutcome& MotionOracle::remember(std::string key, StepOutcome outcome) {
-  return cache_.emplace(std::move(key), std::move(outcome)).first->second;
+void MotionOracle::restart() {
+  ++search_;
+  stats_ = OracleStats{};
+  stuck_on_.clear();
+  landings_met_.clear();
+}
+
+const StepOutcome* MotionOracle::known_dock_failure(const std::string& dock) const {
+  const auto it = dock_fails_.find(dock);
+  return it != dock_fails_.end() && it->second.search == search_ ? &it->second.outcome : nullptr;
+}
+
+void MotionOracle::learn_dock_failure(const std::string& dock, const StepOutcome& outcome) {
+  // The first failure learned in a search stands for the rest of it.
+  auto [it, added] = dock_fails_.try_emplace(dock, DockFailure{outcome, search_});
+  if (!added && it->second.search != search_) it->second = DockFailure{outcome, search_};
+  if (recording_) recording_->taught = true;
+}
+
+template <class F>
+const StepOutcome& MotionOracle::ask(std::string key, F&& compute) {
+  if (auto it = cache_.find(key); it != cache_.end()) {
+    Known& k = it->second;
+    if (k.search == search_) {
+      ++stats_.cache_hits;
+      return k.outcome;
+    }
+    // Asked by an earlier search: what a new oracle would do now. A dock failure this search
+    // knows refuses it; else it costs what it cost then, without planning the motion again,
+    // unless it was refused then by a dock failure this search has not met (then it is
+    // evaluated below).
+    k.search = search_;
+    if (const StepOutcome* d = k.dock.empty() ? nullptr : known_dock_failure(k.dock)) {
+      ++stats_.dock_rejections;
+      k.outcome = *d;
+      k.rejected = true;
+      k.taught = k.evaluated = k.reach_rejected = false;
+      k.stuck_on.clear();
+      return k.outcome;
+    }
+    if (!k.rejected) {
+      if (k.evaluated) {
+        ++stats_.evaluations;
+        ++stats_.reused;
+      }
+      if (k.reach_rejected) ++stats_.reach_rejections;
+      if (!k.stuck_on.empty()) ++stuck_on_[k.stuck_on];
+      if (k.taught) {
+        Known* outer = recording_;
+        recording_ = nullptr;
+        learn_dock_failure(k.dock, k.outcome);
+        recording_ = outer;
+      }
+      return k.outcome;
+    }
+    cache_.erase(it);
+  }
+  Known k;
+  k.search = search_;
+  struct Recording {
+    Known*& at;
+    Known* outer;
+    ~Recording() { at = outer; }
+  } recording{recording_, recording_};
+  recording_ = &k;
+  k.outcome = guarded(compute);
+  return cache_.emplace(std::move(key), std::move(k)).first->second.outcome;
 }
 
 const StepOutcome& MotionOracle::crawl(const Site& base, const Site& from, const Site& to, const Joints& start) {
   std::string key = crawl_key(base, from, to, start);
-  if (auto it = cache_.find(key); it != cache_.end()) {
-    ++stats_.cache_hits;
-    return it->second;
-  }
-  // The dock phase is planned from the target's docking solutions alone (the start only
-  // orders them), so a dock that failed for all of them fails from every start.
-  std::string dock = quoted(base) + '>' + quoted(to);
-  if (auto it = dock_fails_.find(dock); it != dock_fails_.end()) {
-    ++stats_.dock_rejections;
-    return remember(std::move(key), it->second);  // asked again from this start: a cache hit
-  }
   const std::uint64_t seed = edge_seed(seed_, key);
-  const StepOutcome& out = remember(std::move(key), guarded([&] { return evaluate_crawl(base, from, to, start, seed); }));
-  if (!out && dock_fails_anywhere(out.motion_failure)) dock_fails_.emplace(std::move(dock), out);
-  return out;
+  return ask(std::move(key), [&] {
+    // The dock phase is planned from the target's docking solutions alone (the start only
+    // orders them), so a dock that failed for all of them fails from every start.
+    const std::string dock = quoted(base) + '>' + quoted(to);
+    recording_->dock = dock;
+    if (const StepOutcome* d = known_dock_failure(dock)) {
+      ++stats_.dock_rejections;  // asked again from this start: a cache hit
+      recording_->rejected = true;
+      return *d;
+    }
+    StepOutcome out = evaluate_crawl(base, from, to, start, seed);
+    if (!out && dock_fails_anywhere(out.motion_failure)) learn_dock_failure(dock, out);
+    return out;
+  });
 }
 
 const StepOutcome& MotionOracle::carry(const Site& base, const Site& grip, Vec3i at, const Rotation& orientation,
                                        const Joints& start) {
   std::string key = carry_key(base, grip, {}, at, orientation, start);
-  if (auto it = cache_.find(key); it != cache_.end()) {
-    ++stats_.cache_hits;
-    return it->second;
-  }
   const std::uint64_t seed = edge_seed(seed_, key);
-  return remember(std::move(key), guarded([&] { return carry_of(base, grip, {}, at, orientation, start, seed); }));
+  return ask(std::move(key), [&] { return carry_of(base, grip, {}, at, orientation, start, seed); });
 }
 
 const StepOutcome& MotionOracle::carry_group(const Site& base, const Site& grip, const std::vector<std::string>& cells,
                                              Vec3i at, const Rotation& orientation, const Joints& start) {
   if (cells.size() == 1 && cells[0] == grip.cell) return carry(base, grip, at, orientation, start);
-  if (cells.empty()) return remember("group|", fail(PathFailure::invalid_request, "the group is empty"));
+  if (cells.empty()) return ask("group|", [] { return fail(PathFailure::invalid_request, "the group is empty"); });
   std::string key = carry_key(base, grip, cells, at, orientation, start);
-  if (auto it = cache_.find(key); it != cache_.end()) {
-    ++stats_.cache_hits;
-    return it->second;
-  }
   const std::uint64_t seed = edge_seed(seed_, key);
-  return remember(std::move(key),
-                  guarded([&] { return carry_of(base, grip, cells, at, orientation, start, seed); }));
+  return ask(std::move(key), [&] { return carry_of(base, grip, cells, at, orientation, start, seed); });
 }
 
 // `cells` empty: the grip's own cell alone (a carry).
@@ -507,6 +563,7 @@ StepOutcome MotionOracle::evaluate_crawl(const Site& base, const Site& from, con
   const RelativeSite rel = relative_site(bat, base.face, tat, to.face);
   if (!reach_->reachable(rel)) {
     ++stats_.reach_rejections;
+    if (recording_) recording_->reach_rejected = true;
     return fail(PathFailure::not_reachable, quoted(to) + " is out of the arm's reach from " + quoted(base));
   }
   StepMotionRequest r;
@@ -523,6 +580,7 @@ StepOutcome MotionOracle::evaluate_crawl(const Site& base, const Site& from, con
   scene.from_cell = f;
   scene.to_cell = t;
   ++stats_.evaluations;
+  if (recording_) recording_->evaluated = true;
   CheckedMotionResult m = plan_checked_step_motion(arm_, r, scene, options_, seed);
   if (!m)
     return fail(PathFailure::motion,
@@ -638,6 +696,7 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
     return fail(PathFailure::invalid_request, "the carry's landing pose is not on the lattice");
   if (!reach_->reachable(bat, base.face, held_at, landing_face, true)) {
     ++stats_.reach_rejections;
+    if (recording_) recording_->reach_rejected = true;
     return fail(PathFailure::not_reachable,
                 "landing " + what + " at " + to_string(at) + " is out of the arm's reach from " + quoted(base));
   }
@@ -667,20 +726,26 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
     for (CellIndex i : group) names.push_back(body_.cell(i).id);
   std::string dock = carry_key(base, grip, names, at, orientation, Joints::Zero());
   if (const auto e = Rotation::nearest(goal->end_rotation)) dock += "|end " + std::to_string(e->index());
-  if (auto it = dock_fails_.find(dock); it != dock_fails_.end()) {
+  if (recording_) recording_->dock = dock;
+  if (const StepOutcome* d = known_dock_failure(dock)) {
     ++stats_.dock_rejections;
-    return it->second;
+    if (recording_) recording_->rejected = true;
+    return *d;
   }
   const WithoutCells without(*world_, body_, group);  // for this evaluation only
   ++stats_.evaluations;
+  if (recording_) recording_->evaluated = true;
   CheckedMotionResult m = plan_checked_step_motion(arm_, r, scene, options_, seed);
-  if (!m && !m.stuck_on.empty()) ++stuck_on_[m.stuck_on];
+  if (!m && !m.stuck_on.empty()) {
+    ++stuck_on_[m.stuck_on];
+    if (recording_) recording_->stuck_on = m.stuck_on;
+  }
   if (!m) {
     StepOutcome out = fail(PathFailure::motion,
                            std::string(single ? "carry" : "group carry") + " of " + what + " to " + to_string(at) +
                                " from base " + quoted(base) + ": " + m.reason,
                            m.failure);
-    if (dock_fails_anywhere(out.motion_failure)) dock_fails_.emplace(std::move(dock), out);
+    if (dock_fails_anywhere(out.motion_failure)) learn_dock_failure(dock, out);
     return out;
   }
   StepOutcome o;

@@ -525,6 +525,26 @@ class Planner {
     return std::nullopt;
   }
 
+  // The oracle of a task's search in the body `state`. Until a task routes, the tasks put
+  // off and tried again search the same body from the same arm state with the same seed
+  // (the task's index), and their crawls overlap: the oracle is kept for them, each search
+  // starting afresh in its counts and answers (MotionOracle::restart) but not planning a
+  // motion an earlier one planned. Plans are the same as with an oracle per search.
+  MotionOracle& oracle_of(const BodyState& state, const JointPlanOptions& search_joint, std::uint64_t seed) {
+    if (task_oracle_ && task_oracle_seed_ == seed && task_oracle_state_.at == state.at &&
+        task_oracle_state_.orientation == state.orientation) {
+      task_oracle_->restart();
+      return *task_oracle_;
+    }
+    task_oracle_ = std::make_unique<MotionOracle>(configuration_of(p_, state), opt_.arm, search_joint, seed, reach_);
+    task_oracle_state_ = state;
+    task_oracle_seed_ = seed;
+    return *task_oracle_;
+  }
+  std::unique_ptr<MotionOracle> task_oracle_;
+  BodyState task_oracle_state_;
+  std::uint64_t task_oracle_seed_ = 0;
+
   // What the re-plans learned (moves to avoid, cells to move aside) and the failed searches
   // remembered: forgotten when planning starts again from another body.
   void forget_learned() {
@@ -582,7 +602,7 @@ class Planner {
       if (ro_.stop()) return std::nullopt;
       const Clock::time_point task_t0 = Clock::now();
       const std::uint64_t task_seed = mix(opt_.seed ^ mix(i));
-      MotionOracle oracle(configuration_of(p_, state), opt_.arm, search_joint, task_seed, reach_);
+      MotionOracle& oracle = oracle_of(state, search_joint, task_seed);
       RouteOptions budget = ro_;
       budget.max_evaluations = evaluations;
       // A task of a fixed order (the paper's) that fails ends the plan, so its carries try
