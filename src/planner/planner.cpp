@@ -529,7 +529,8 @@ class Planner {
   // off and tried again search the same body from the same arm state with the same seed
   // (the task's index), and their crawls overlap: the oracle is kept for them, each search
   // starting afresh in its counts and answers (MotionOracle::restart) but not planning a
-  // motion an earlier one planned. Plans are the same as with an oracle per search.
+  // motion an earlier one planned. Plans are the same as with an oracle per search. The
+  // joint options are not compared: every task searches with search_options().
   MotionOracle& oracle_of(const BodyState& state, const JointPlanOptions& search_joint, std::uint64_t seed) {
     if (task_oracle_ && task_oracle_seed_ == seed && task_oracle_state_.at == state.at &&
         task_oracle_state_.orientation == state.orientation) {
