@@ -218,6 +218,11 @@ class MotionOracle {
   // The dock failure known in this search by that key, or null.
   const StepOutcome* known_dock_failure(const std::string& dock) const;
   void learn_dock_failure(const std::string& dock, const StepOutcome& outcome);
+  // A step whose path looks up dock failure `dock`: that failure when this search knows it
+  // (a refusal, counted), else null.
+  const StepOutcome* refused_by_dock(const std::string& dock);
+  // Learns `out` as the dock failure `dock` when it is one.
+  void learn_from(const std::string& dock, const StepOutcome& out);
   StepOutcome evaluate_crawl(const Site& base, const Site& from, const Site& to, const Joints& start,
                              std::uint64_t seed);
   StepOutcome carry_of(const Site& base, const Site& grip, const std::vector<std::string>& cells, Vec3i at,

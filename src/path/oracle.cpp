@@ -369,6 +369,21 @@ void MotionOracle::learn_dock_failure(const std::string& dock, const StepOutcome
   // The first failure learned in a search stands for the rest of it.
   auto [it, added] = dock_fails_.try_emplace(dock, DockFailure{outcome, search_});
   if (!added && it->second.search != search_) it->second = DockFailure{outcome, search_};
+}
+
+const StepOutcome* MotionOracle::refused_by_dock(const std::string& dock) {
+  if (recording_) recording_->dock = dock;
+  const StepOutcome* d = known_dock_failure(dock);
+  if (d) {
+    ++stats_.dock_rejections;
+    if (recording_) recording_->rejected = true;
+  }
+  return d;
+}
+
+void MotionOracle::learn_from(const std::string& dock, const StepOutcome& out) {
+  if (out || !dock_fails_anywhere(out.motion_failure)) return;
+  learn_dock_failure(dock, out);
   if (recording_) recording_->taught = true;
 }
 
@@ -400,12 +415,7 @@ const StepOutcome& MotionOracle::ask(std::string key, F&& compute) {
       }
       if (k.reach_rejected) ++stats_.reach_rejections;
       if (!k.stuck_on.empty()) ++stuck_on_[k.stuck_on];
-      if (k.taught) {
-        Known* outer = recording_;
-        recording_ = nullptr;
-        learn_dock_failure(k.dock, k.outcome);
-        recording_ = outer;
-      }
+      if (k.taught) learn_dock_failure(k.dock, k.outcome);
       return k.outcome;
     }
     cache_.erase(it);
@@ -429,14 +439,9 @@ const StepOutcome& MotionOracle::crawl(const Site& base, const Site& from, const
     // The dock phase is planned from the target's docking solutions alone (the start only
     // orders them), so a dock that failed for all of them fails from every start.
     const std::string dock = quoted(base) + '>' + quoted(to);
-    recording_->dock = dock;
-    if (const StepOutcome* d = known_dock_failure(dock)) {
-      ++stats_.dock_rejections;  // asked again from this start: a cache hit
-      recording_->rejected = true;
-      return *d;
-    }
+    if (const StepOutcome* d = refused_by_dock(dock)) return *d;
     StepOutcome out = evaluate_crawl(base, from, to, start, seed);
-    if (!out && dock_fails_anywhere(out.motion_failure)) learn_dock_failure(dock, out);
+    learn_from(dock, out);
     return out;
   });
 }
@@ -726,12 +731,7 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
     for (CellIndex i : group) names.push_back(body_.cell(i).id);
   std::string dock = carry_key(base, grip, names, at, orientation, Joints::Zero());
   if (const auto e = Rotation::nearest(goal->end_rotation)) dock += "|end " + std::to_string(e->index());
-  if (recording_) recording_->dock = dock;
-  if (const StepOutcome* d = known_dock_failure(dock)) {
-    ++stats_.dock_rejections;
-    if (recording_) recording_->rejected = true;
-    return *d;
-  }
+  if (const StepOutcome* d = refused_by_dock(dock)) return *d;
   const WithoutCells without(*world_, body_, group);  // for this evaluation only
   ++stats_.evaluations;
   if (recording_) recording_->evaluated = true;
@@ -745,7 +745,7 @@ StepOutcome MotionOracle::evaluate_carry(const Site& base, const Site& grip, con
                            std::string(single ? "carry" : "group carry") + " of " + what + " to " + to_string(at) +
                                " from base " + quoted(base) + ": " + m.reason,
                            m.failure);
-    if (dock_fails_anywhere(out.motion_failure)) learn_dock_failure(dock, out);
+    learn_from(dock, out);
     return out;
   }
   StepOutcome o;
